@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use solver_gen::codegen::{write_module, SolverSpec, PRACTICAL_SOLVERS};
 use solver_gen::formulation::Formulation;
 use solvers::generated;
-use solvers::homotopy::System;
+use solvers::homotopy::{Series, System, SERIES_LEN};
 use std::path::PathBuf;
 
 fn generated_dir() -> PathBuf {
@@ -88,7 +88,61 @@ fn check_against_formulation(spec: SolverSpec, sys: &dyn System, kept: &[usize])
         assert_close(&v, &f0, "value only");
         assert_close(&j, &j0, "Jacobian");
         assert_close(&d, &d0, "dp");
+        check_series(&form, sys, &x, &p, &j0, &d0, &dp, &mut rng);
     }
+}
+
+/// The generated series evaluation against the formulation's over [`Series`], and its first
+/// coefficient along `x₀ + v·s, p₀ + dp·s` against the Jacobian: `J·v + (∂F/∂p)·dp`.
+#[allow(clippy::too_many_arguments)]
+fn check_series(
+    form: &Formulation,
+    sys: &dyn System,
+    x: &[C64],
+    p: &[C64],
+    jac: &[C64],
+    dp_value: &[C64],
+    dp: &[C64],
+    rng: &mut ChaCha8Rng,
+) {
+    let n = x.len();
+    let series = |c0: &[C64], rng: &mut ChaCha8Rng| -> Vec<Series> {
+        let rest: [Vec<C64>; 3] = std::array::from_fn(|_| random_c(c0.len(), rng));
+        (0..c0.len())
+            .map(|i| Series([c0[i], rest[0][i], rest[1][i], rest[2][i]]))
+            .collect()
+    };
+    let (xs, ps) = (series(x, rng), series(p, rng));
+    let mut want = vec![Series::default(); n];
+    form.evaluate(&xs, &ps, &mut want, None, None);
+    let mut got = vec![Series::default(); n];
+    assert!(sys.evaluate_series(&xs, &ps, &mut got));
+    for k in 0..SERIES_LEN {
+        let coeff = |v: &[Series]| v.iter().map(|s| s.0[k]).collect::<Vec<_>>();
+        assert_close(
+            &coeff(&got),
+            &coeff(&want),
+            &format!("series coefficient {k}"),
+        );
+    }
+    // Coefficient 1 is the directional derivative: J·v + (∂F/∂p)·dp.
+    let v: Vec<C64> = xs.iter().map(|s| s.0[1]).collect();
+    let zero = C64::default();
+    let line = |c0: &[C64], c1: &[C64]| -> Vec<Series> {
+        c0.iter()
+            .zip(c1)
+            .map(|(&a, &b)| Series([a, b, zero, zero]))
+            .collect()
+    };
+    sys.evaluate_series(&line(x, &v), &line(p, dp), &mut got);
+    let jv: Vec<C64> = (0..n)
+        .map(|r| (0..n).map(|c| jac[r * n + c] * v[c]).sum::<C64>() + dp_value[r])
+        .collect();
+    assert_close(
+        &got.iter().map(|s| s.0[1]).collect::<Vec<_>>(),
+        &jv,
+        "J·v + F_p·dp",
+    );
 }
 
 #[test]

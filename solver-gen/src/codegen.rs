@@ -171,17 +171,31 @@ pub fn generate(form: &Formulation, name: &str, regenerate_cmd: &str) -> Result<
         &progs.evaluate,
         &["f", "jac"],
     );
-    function(
-        &mut s,
-        "fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {",
-        &progs.value,
-        &["f"],
+    s.push_str(
+        "    fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {\n\
+         \x20       Self::value(x, p, f);\n\
+         \x20   }\n\
+         \x20   fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {\n\
+         \x20       Self::value(x, p, f);\n\
+         \x20       true\n\
+         \x20   }\n",
     );
     function(
         &mut s,
         "fn evaluate_dp(&self, x: &[C64], p: &[C64], dp: &[C64], out: &mut [C64]) {",
         &progs.dp,
         &["out"],
+    );
+    s.push_str("}\n\nimpl DepthEquations {\n");
+    generic_function(
+        &mut s,
+        "/// `F(x; p)` over any [`Ring`]: values (`C64`) or Taylor coefficients ([`Series`]).\n\
+         \x20   #[inline(always)]\n\
+         \x20   fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T])\n\
+         \x20   where\n\
+         \x20       f64: Add<T, Output = T> + Sub<T, Output = T> + Mul<T, Output = T>,\n\
+         \x20   {",
+        &progs.value,
     );
     s.push_str("}\n");
     Ok(s)
@@ -220,7 +234,8 @@ fn header(s: &mut String, form: &Formulation, name: &str, cmd: &str) {
          //! equation then needs the two vectors `a = λ_p x_p − λ_q x_q` of its sides, `ωa`, and a\n\
          //! sparse Jacobian row (at most four depths and the unknown intrinsics).\n\
          \n\
-         use crate::homotopy::{{System, C64}};\n\
+         use crate::homotopy::{{Ring, Series, System, C64}};\n\
+         use std::ops::{{Add, Mul, Sub}};\n\
          \n\
          /// Solver name.\n\
          pub const NAME: &str = \"{name}\";\n\
@@ -279,26 +294,39 @@ fn array_const(name: &str, ty: &str, items: &[String]) -> String {
 
 fn function(s: &mut String, signature: &str, prog: &Program, outputs: &[&str]) {
     writeln!(s, "    {signature}").expect("writing to a String cannot fail");
-    let mut reslice = Vec::new();
+    reslice(s, prog, outputs);
+    s.push_str(&prog.to_rust());
+    s.push_str("    }\n");
+}
+
+/// The value program as a function generic over the number type (`signature` ends in `{`).
+fn generic_function(s: &mut String, signature: &str, prog: &Program) {
+    writeln!(s, "    {signature}").expect("writing to a String cannot fail");
+    reslice(s, prog, &["f"]);
+    s.push_str(&prog.to_rust_generic());
+    s.push_str("    }\n");
+}
+
+/// Cuts the input and output slices to their fixed lengths once, so constant indices need no
+/// bounds checks.
+fn reslice(s: &mut String, prog: &Program, outputs: &[&str]) {
+    let mut slices = Vec::new();
     for (input, name, len) in [
         (Input::X, "x", "NVARS"),
         (Input::P, "p", "NPARAMS"),
         (Input::Dp, "dp", "NPARAMS"),
     ] {
         if prog.reads(input) {
-            reslice.push((name, format!("&{name}[..{len}]")));
+            slices.push((name, format!("&{name}[..{len}]")));
         }
     }
     for &o in outputs {
         let len = if o == "jac" { "NVARS * NVARS" } else { "NVARS" };
-        reslice.push((o, format!("&mut {o}[..{len}]")));
+        slices.push((o, format!("&mut {o}[..{len}]")));
     }
-    // The slices are cut to their fixed lengths once, so constant indices need no checks.
-    for (name, rhs) in reslice {
+    for (name, rhs) in slices {
         writeln!(s, "        let {name} = {rhs};").expect("writing to a String cannot fail");
     }
-    s.push_str(&prog.to_rust());
-    s.push_str("    }\n");
 }
 
 /// The dropped equations of `form`, in SM notation and index order.

@@ -349,8 +349,9 @@ impl Formulation {
         let (nv, np) = (self.nvars(), self.nparams());
         let sym = self.symbols(x, p);
         let w = self.omega_matrix(&sym);
+        let derivatives = jx.is_some() || jp.is_some();
         let dw: [[[T; 3]; 3]; NSYM] = std::array::from_fn(|j| {
-            if matches!(self.bindings[j], Binding::Const(_)) {
+            if !derivatives || matches!(self.bindings[j], Binding::Const(_)) {
                 [[T::zero(); 3]; 3]
             } else {
                 let d: [T; 6] = std::array::from_fn(|e| self.domega[j][e].eval(&sym));
@@ -457,10 +458,12 @@ impl Formulation {
     }
 }
 
+#[inline]
 fn dot<T: Scalar>(a: &[T; 3], b: &[T; 3]) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+#[inline]
 fn mat_vec<T: Scalar>(m: &[[T; 3]; 3], a: &[T; 3]) -> [T; 3] {
     std::array::from_fn(|r| dot(&m[r], a))
 }
@@ -579,5 +582,14 @@ impl solvers::homotopy::System for Formulation {
         out: &mut [num_complex::Complex64],
     ) {
         Formulation::evaluate_dp(self, x, p, dp, out);
+    }
+    fn evaluate_series(
+        &self,
+        x: &[solvers::homotopy::Series],
+        p: &[solvers::homotopy::Series],
+        f: &mut [solvers::homotopy::Series],
+    ) -> bool {
+        Formulation::evaluate(self, x, p, f, None, None);
+        true
     }
 }

@@ -1,12 +1,16 @@
-//! The number types the formulation is evaluated over: `f64`, `Complex64` and the prime field
-//! `F_p`, `p = 2⁶¹ − 1`, used for the exact rank test of minimality.
+//! The number types the formulation is evaluated over: `f64`, `Complex64`, the prime field
+//! `F_p`, `p = 2⁶¹ − 1`, used for the exact rank test of minimality, and truncated complex
+//! power series (`solvers::homotopy::Series`), which give the tracker's Padé predictor the
+//! Taylor coefficients of a path.
 
 use num_complex::Complex64;
 use rand::Rng;
+use solvers::homotopy::{Series, SERIES_LEN};
 use std::fmt::Debug;
 use std::ops::{Add, Mul, Neg, Sub};
 
-/// A commutative field in which the depth equations can be evaluated.
+/// A commutative ring in which the depth equations can be evaluated: a field, except for
+/// truncated power series, whose units are the series with a non-zero constant term.
 pub trait Scalar:
     Copy
     + Debug
@@ -67,6 +71,33 @@ impl Scalar for Complex64 {
         let theta: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
         let r: f64 = rng.gen_range(0.5..1.5);
         Complex64::from_polar(r, theta)
+    }
+}
+
+impl Scalar for Series {
+    fn zero() -> Self {
+        Series::default()
+    }
+    fn one() -> Self {
+        Series::constant(Complex64::one())
+    }
+    fn from_i64(v: i64) -> Self {
+        Series::constant(Complex64::from_i64(v))
+    }
+    /// The reciprocal series: `b₀ = 1/a₀`, `b_k = −(Σ_{1≤i≤k} a_i b_{k−i})/a₀`.
+    fn inv(self) -> Option<Self> {
+        let a = self.0;
+        let b0 = a[0].inv()?;
+        let mut b = [Complex64::zero(); SERIES_LEN];
+        b[0] = b0;
+        for k in 1..SERIES_LEN {
+            let sum: Complex64 = (1..=k).map(|i| a[i] * b[k - i]).sum();
+            b[k] = -sum * b0;
+        }
+        Some(Series(b))
+    }
+    fn random<R: Rng + ?Sized>(rng: &mut R) -> Self {
+        Series(std::array::from_fn(|_| Complex64::random(rng)))
     }
 }
 
@@ -180,5 +211,17 @@ mod tests {
             }
         }
         assert_eq!(Fp(P - 1) * Fp(P - 1), Fp(1));
+    }
+
+    #[test]
+    fn a_series_times_its_reciprocal_is_one() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        for _ in 0..100 {
+            let a = Series::random(&mut rng);
+            let one = a * a.inv().unwrap();
+            assert!((one.0[0] - Complex64::one()).norm() < 1e-12);
+            assert!(one.0[1..].iter().all(|c| c.norm() < 1e-12), "{one:?}");
+        }
+        assert_eq!(Series::zero().inv(), None);
     }
 }

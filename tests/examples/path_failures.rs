@@ -5,12 +5,15 @@
 //! `cargo run --release -p autocal-tests --example path_failures -- start-data/fguv0.ron`
 //!
 //! Knobs (environment): `MS` = max steps per attempt (default 2000), `PT` = predictor error
-//! target (default 1e-4, max error 10×), `MOVE=s` = first move the start system to a random
+//! target (default 1e-4, max error 10×), `PRED=rk4` = the Runge–Kutta predictor instead of
+//! Padé, `MOVE=s` = first move the start system to a random
 //! complex node of modulus ~s.
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
 use solvers::generated::fguv0::DepthEquations;
-use solvers::homotopy::{track_all, ParameterPath, PathResult, PathStatus, TrackerOptions};
+use solvers::homotopy::{
+    track_all, ParameterPath, PathResult, PathStatus, Predictor, TrackerOptions,
+};
 use solvers::start_data::StartData;
 use std::collections::BTreeMap;
 
@@ -60,6 +63,10 @@ fn main() {
         max_steps: knob("MS", 2000),
         predictor_error_target: target,
         max_predictor_error: 10.0 * target,
+        predictor: match std::env::var("PRED").as_deref() {
+            Ok("rk4") => Predictor::RungeKutta,
+            _ => Predictor::Pade,
+        },
         ..TrackerOptions::default()
     };
     if let Some(scale) = std::env::var("MOVE")

@@ -4,6 +4,7 @@ use clap::Args;
 use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{MonodromyOptions, Progress, ProgressHook};
 use solver_gen::trace_test::start_data;
+use solvers::homotopy::Predictor;
 use solvers::start_data::StartData;
 use std::path::PathBuf;
 
@@ -35,6 +36,10 @@ pub struct MonodromyArgs {
     /// that exhaust it are the ones monodromy loses, docs/homotopy.md §fguv0 at scale).
     #[arg(long, default_value_t = solvers::homotopy::MAX_STEPS)]
     pub max_steps: usize,
+    /// Predictor of the path tracker: `pade` (Padé(2, 1), the default) or `rk4`
+    /// (docs/homotopy.md §Predictor).
+    #[arg(long, default_value = "pade", value_parser = ["pade", "rk4"])]
+    pub predictor: String,
     /// Print a line on stderr after each batch of paths (solutions, paths, elapsed time).
     #[arg(long)]
     pub progress: bool,
@@ -82,6 +87,10 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
         progress: args.progress.then(|| progress_printer(start)),
         tracker: solvers::homotopy::TrackerOptions {
             max_steps: args.max_steps,
+            predictor: match args.predictor.as_str() {
+                "rk4" => Predictor::RungeKutta,
+                _ => Predictor::Pade,
+            },
             ..Default::default()
         },
         ..Default::default()

@@ -300,8 +300,19 @@ impl Program {
         }
     }
 
-    /// The statements as Rust source, one per line, at the indentation of a function body.
+    /// The statements as Rust source, one per line, at the indentation of a function body,
+    /// over `C64`.
     pub(crate) fn to_rust(&self) -> String {
+        self.to_rust_over(|c| format!("C64::new({c}.0, 0.0)"))
+    }
+
+    /// [`Self::to_rust`] for a function generic over `T: Ring` (constants stored as
+    /// `T::constant(c)`).
+    pub(crate) fn to_rust_generic(&self) -> String {
+        self.to_rust_over(|c| format!("T::constant({c}.0)"))
+    }
+
+    fn to_rust_over(&self, constant: impl Fn(i64) -> String) -> String {
         let mut s = String::new();
         let mut depth = 0;
         for stmt in &self.stmts {
@@ -326,7 +337,7 @@ impl Program {
                 }
                 Stmt::Store(o, k, e) => {
                     let rhs = match e {
-                        Expr::Int(c) => format!("C64::new({c}.0, 0.0)"),
+                        Expr::Int(c) => constant(*c),
                         e => self.print(e, 0),
                     };
                     format!("{}[{k}] = {rhs};", o.name())

@@ -6,7 +6,8 @@
 //! equation then needs the two vectors `a = λ_p x_p − λ_q x_q` of its sides, `ωa`, and a
 //! sparse Jacobian row (at most four depths and the unknown intrinsics).
 
-use crate::homotopy::{System, C64};
+use crate::homotopy::{Ring, Series, System, C64};
+use std::ops::{Add, Mul, Sub};
 
 /// Solver name.
 pub const NAME: &str = "fguv0";
@@ -859,322 +860,11 @@ impl System for DepthEquations {
         }
     }
     fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
-        let x = &x[..NVARS];
-        let p = &p[..NPARAMS];
-        let f = &mut f[..NVARS];
-        let u = x[0];
-        let v = x[1];
-        let wf = x[2];
-        let wg = x[3];
-        let l12 = x[4];
-        let l13 = x[5];
-        let l14 = x[6];
-        let l15 = x[7];
-        let l21 = x[8];
-        let l22 = x[9];
-        let l23 = x[10];
-        let l24 = x[11];
-        let l25 = x[12];
-        let l31 = x[13];
-        let l32 = x[14];
-        let l33 = x[15];
-        let l34 = x[16];
-        let l35 = x[17];
-        let x11 = p[0];
-        let y11 = p[5];
-        let x12 = p[1];
-        let y12 = p[6];
-        let x13 = p[2];
-        let y13 = p[7];
-        let x14 = p[3];
-        let y14 = p[8];
-        let x15 = p[4];
-        let y15 = p[9];
-        let x21 = p[10];
-        let y21 = p[15];
-        let x22 = p[11];
-        let y22 = p[16];
-        let x23 = p[12];
-        let y23 = p[17];
-        let x24 = p[13];
-        let y24 = p[18];
-        let x25 = p[14];
-        let y25 = p[19];
-        let x31 = p[20];
-        let y31 = p[25];
-        let x32 = p[21];
-        let y32 = p[26];
-        let x33 = p[22];
-        let y33 = p[27];
-        let x34 = p[23];
-        let y34 = p[28];
-        let x35 = p[24];
-        let y35 = p[29];
-        let w13 = -(u * wf);
-        let w23 = -(v * wg);
-        let w33 = u * (u * wf) + (v * (v * wg) + 1.0);
-        // View-1 sides a = λ1p x1p − λ1q x1q of the point pairs, shared by their rows
-        let a12x = x11 - l12 * x12;
-        let a12y = y11 - l12 * y12;
-        let a12z = 1.0 - l12;
-        let wa12x = wf * a12x + w13 * a12z;
-        let wa12y = wg * a12y + w23 * a12z;
-        let wa12z = w13 * a12x + w23 * a12y + w33 * a12z;
-        let qa12 = a12x * wa12x + a12y * wa12y + a12z * wa12z;
-        let a13x = x11 - l13 * x13;
-        let a13y = y11 - l13 * y13;
-        let a13z = 1.0 - l13;
-        let wa13x = wf * a13x + w13 * a13z;
-        let wa13y = wg * a13y + w23 * a13z;
-        let wa13z = w13 * a13x + w23 * a13y + w33 * a13z;
-        let qa13 = a13x * wa13x + a13y * wa13y + a13z * wa13z;
-        let a14x = x11 - l14 * x14;
-        let a14y = y11 - l14 * y14;
-        let a14z = 1.0 - l14;
-        let wa14x = wf * a14x + w13 * a14z;
-        let wa14y = wg * a14y + w23 * a14z;
-        let wa14z = w13 * a14x + w23 * a14y + w33 * a14z;
-        let qa14 = a14x * wa14x + a14y * wa14y + a14z * wa14z;
-        let a15x = x11 - l15 * x15;
-        let a15y = y11 - l15 * y15;
-        let a15z = 1.0 - l15;
-        let wa15x = wf * a15x + w13 * a15z;
-        let wa15y = wg * a15y + w23 * a15z;
-        let wa15z = w13 * a15x + w23 * a15y + w33 * a15z;
-        let qa15 = a15x * wa15x + a15y * wa15y + a15z * wa15z;
-        let a23x = l12 * x12 - l13 * x13;
-        let a23y = l12 * y12 - l13 * y13;
-        let a23z = l12 - l13;
-        let wa23x = wf * a23x + w13 * a23z;
-        let wa23y = wg * a23y + w23 * a23z;
-        let wa23z = w13 * a23x + w23 * a23y + w33 * a23z;
-        let qa23 = a23x * wa23x + a23y * wa23y + a23z * wa23z;
-        let a24x = l12 * x12 - l14 * x14;
-        let a24y = l12 * y12 - l14 * y14;
-        let a24z = l12 - l14;
-        let wa24x = wf * a24x + w13 * a24z;
-        let wa24y = wg * a24y + w23 * a24z;
-        let wa24z = w13 * a24x + w23 * a24y + w33 * a24z;
-        let qa24 = a24x * wa24x + a24y * wa24y + a24z * wa24z;
-        let a25x = l12 * x12 - l15 * x15;
-        let a25y = l12 * y12 - l15 * y15;
-        let a25z = l12 - l15;
-        let wa25x = wf * a25x + w13 * a25z;
-        let wa25y = wg * a25y + w23 * a25z;
-        let wa25z = w13 * a25x + w23 * a25y + w33 * a25z;
-        let qa25 = a25x * wa25x + a25y * wa25y + a25z * wa25z;
-        let a34x = l13 * x13 - l14 * x14;
-        let a34y = l13 * y13 - l14 * y14;
-        let a34z = l13 - l14;
-        let wa34x = wf * a34x + w13 * a34z;
-        let wa34y = wg * a34y + w23 * a34z;
-        let wa34z = w13 * a34x + w23 * a34y + w33 * a34z;
-        let qa34 = a34x * wa34x + a34y * wa34y + a34z * wa34z;
-        let a35x = l13 * x13 - l15 * x15;
-        let a35y = l13 * y13 - l15 * y15;
-        let a35z = l13 - l15;
-        let wa35x = wf * a35x + w13 * a35z;
-        let wa35y = wg * a35y + w23 * a35z;
-        let wa35z = w13 * a35x + w23 * a35y + w33 * a35z;
-        let qa35 = a35x * wa35x + a35y * wa35y + a35z * wa35z;
-        // Row 0: d12_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ21 x21 − λ22 x22‖²_ω
-        {
-            let bx = l21 * x21 - l22 * x22;
-            let by = l21 * y21 - l22 * y22;
-            let bz = l21 - l22;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[0] = qa12 - qb;
-        }
-        // Row 1: d12_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ21 x21 − λ23 x23‖²_ω
-        {
-            let bx = l21 * x21 - l23 * x23;
-            let by = l21 * y21 - l23 * y23;
-            let bz = l21 - l23;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[1] = qa13 - qb;
-        }
-        // Row 2: d12_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ21 x21 − λ24 x24‖²_ω
-        {
-            let bx = l21 * x21 - l24 * x24;
-            let by = l21 * y21 - l24 * y24;
-            let bz = l21 - l24;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[2] = qa14 - qb;
-        }
-        // Row 3: d12_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ21 x21 − λ25 x25‖²_ω
-        {
-            let bx = l21 * x21 - l25 * x25;
-            let by = l21 * y21 - l25 * y25;
-            let bz = l21 - l25;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[3] = qa15 - qb;
-        }
-        // Row 4: d12_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ22 x22 − λ23 x23‖²_ω
-        {
-            let bx = l22 * x22 - l23 * x23;
-            let by = l22 * y22 - l23 * y23;
-            let bz = l22 - l23;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[4] = qa23 - qb;
-        }
-        // Row 5: d12_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ22 x22 − λ24 x24‖²_ω
-        {
-            let bx = l22 * x22 - l24 * x24;
-            let by = l22 * y22 - l24 * y24;
-            let bz = l22 - l24;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[5] = qa24 - qb;
-        }
-        // Row 6: d12_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ22 x22 − λ25 x25‖²_ω
-        {
-            let bx = l22 * x22 - l25 * x25;
-            let by = l22 * y22 - l25 * y25;
-            let bz = l22 - l25;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[6] = qa25 - qb;
-        }
-        // Row 7: d12_34 = ‖λ13 x13 − λ14 x14‖²_ω − ‖λ23 x23 − λ24 x24‖²_ω
-        {
-            let bx = l23 * x23 - l24 * x24;
-            let by = l23 * y23 - l24 * y24;
-            let bz = l23 - l24;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[7] = qa34 - qb;
-        }
-        // Row 8: d12_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ23 x23 − λ25 x25‖²_ω
-        {
-            let bx = l23 * x23 - l25 * x25;
-            let by = l23 * y23 - l25 * y25;
-            let bz = l23 - l25;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[8] = qa35 - qb;
-        }
-        // Row 9: d13_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ31 x31 − λ32 x32‖²_ω
-        {
-            let bx = l31 * x31 - l32 * x32;
-            let by = l31 * y31 - l32 * y32;
-            let bz = l31 - l32;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[9] = qa12 - qb;
-        }
-        // Row 10: d13_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ31 x31 − λ33 x33‖²_ω
-        {
-            let bx = l31 * x31 - l33 * x33;
-            let by = l31 * y31 - l33 * y33;
-            let bz = l31 - l33;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[10] = qa13 - qb;
-        }
-        // Row 11: d13_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ31 x31 − λ34 x34‖²_ω
-        {
-            let bx = l31 * x31 - l34 * x34;
-            let by = l31 * y31 - l34 * y34;
-            let bz = l31 - l34;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[11] = qa14 - qb;
-        }
-        // Row 12: d13_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ31 x31 − λ35 x35‖²_ω
-        {
-            let bx = l31 * x31 - l35 * x35;
-            let by = l31 * y31 - l35 * y35;
-            let bz = l31 - l35;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[12] = qa15 - qb;
-        }
-        // Row 13: d13_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ32 x32 − λ33 x33‖²_ω
-        {
-            let bx = l32 * x32 - l33 * x33;
-            let by = l32 * y32 - l33 * y33;
-            let bz = l32 - l33;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[13] = qa23 - qb;
-        }
-        // Row 14: d13_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ32 x32 − λ34 x34‖²_ω
-        {
-            let bx = l32 * x32 - l34 * x34;
-            let by = l32 * y32 - l34 * y34;
-            let bz = l32 - l34;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[14] = qa24 - qb;
-        }
-        // Row 15: d13_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ32 x32 − λ35 x35‖²_ω
-        {
-            let bx = l32 * x32 - l35 * x35;
-            let by = l32 * y32 - l35 * y35;
-            let bz = l32 - l35;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[15] = qa25 - qb;
-        }
-        // Row 16: d13_34 = ‖λ13 x13 − λ14 x14‖²_ω − ‖λ33 x33 − λ34 x34‖²_ω
-        {
-            let bx = l33 * x33 - l34 * x34;
-            let by = l33 * y33 - l34 * y34;
-            let bz = l33 - l34;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[16] = qa34 - qb;
-        }
-        // Row 17: d13_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ33 x33 − λ35 x35‖²_ω
-        {
-            let bx = l33 * x33 - l35 * x35;
-            let by = l33 * y33 - l35 * y35;
-            let bz = l33 - l35;
-            let wbx = wf * bx + w13 * bz;
-            let wby = wg * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[17] = qa35 - qb;
-        }
+        Self::value(x, p, f);
+    }
+    fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
+        Self::value(x, p, f);
+        true
     }
     fn evaluate_dp(&self, x: &[C64], p: &[C64], dp: &[C64], out: &mut [C64]) {
         let x = &x[..NVARS];
@@ -1549,6 +1239,332 @@ impl System for DepthEquations {
             let dby = l33 * dy33 - l35 * dy35;
             let pb = dbx * wbx + dby * wby;
             out[17] = 2.0 * (pa35 - pb);
+        }
+    }
+}
+
+impl DepthEquations {
+    /// `F(x; p)` over any [`Ring`]: values (`C64`) or Taylor coefficients ([`Series`]).
+    #[inline(always)]
+    fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T])
+    where
+        f64: Add<T, Output = T> + Sub<T, Output = T> + Mul<T, Output = T>,
+    {
+        let x = &x[..NVARS];
+        let p = &p[..NPARAMS];
+        let f = &mut f[..NVARS];
+        let u = x[0];
+        let v = x[1];
+        let wf = x[2];
+        let wg = x[3];
+        let l12 = x[4];
+        let l13 = x[5];
+        let l14 = x[6];
+        let l15 = x[7];
+        let l21 = x[8];
+        let l22 = x[9];
+        let l23 = x[10];
+        let l24 = x[11];
+        let l25 = x[12];
+        let l31 = x[13];
+        let l32 = x[14];
+        let l33 = x[15];
+        let l34 = x[16];
+        let l35 = x[17];
+        let x11 = p[0];
+        let y11 = p[5];
+        let x12 = p[1];
+        let y12 = p[6];
+        let x13 = p[2];
+        let y13 = p[7];
+        let x14 = p[3];
+        let y14 = p[8];
+        let x15 = p[4];
+        let y15 = p[9];
+        let x21 = p[10];
+        let y21 = p[15];
+        let x22 = p[11];
+        let y22 = p[16];
+        let x23 = p[12];
+        let y23 = p[17];
+        let x24 = p[13];
+        let y24 = p[18];
+        let x25 = p[14];
+        let y25 = p[19];
+        let x31 = p[20];
+        let y31 = p[25];
+        let x32 = p[21];
+        let y32 = p[26];
+        let x33 = p[22];
+        let y33 = p[27];
+        let x34 = p[23];
+        let y34 = p[28];
+        let x35 = p[24];
+        let y35 = p[29];
+        let w13 = -(u * wf);
+        let w23 = -(v * wg);
+        let w33 = u * (u * wf) + (v * (v * wg) + 1.0);
+        // View-1 sides a = λ1p x1p − λ1q x1q of the point pairs, shared by their rows
+        let a12x = x11 - l12 * x12;
+        let a12y = y11 - l12 * y12;
+        let a12z = 1.0 - l12;
+        let wa12x = wf * a12x + w13 * a12z;
+        let wa12y = wg * a12y + w23 * a12z;
+        let wa12z = w13 * a12x + w23 * a12y + w33 * a12z;
+        let qa12 = a12x * wa12x + a12y * wa12y + a12z * wa12z;
+        let a13x = x11 - l13 * x13;
+        let a13y = y11 - l13 * y13;
+        let a13z = 1.0 - l13;
+        let wa13x = wf * a13x + w13 * a13z;
+        let wa13y = wg * a13y + w23 * a13z;
+        let wa13z = w13 * a13x + w23 * a13y + w33 * a13z;
+        let qa13 = a13x * wa13x + a13y * wa13y + a13z * wa13z;
+        let a14x = x11 - l14 * x14;
+        let a14y = y11 - l14 * y14;
+        let a14z = 1.0 - l14;
+        let wa14x = wf * a14x + w13 * a14z;
+        let wa14y = wg * a14y + w23 * a14z;
+        let wa14z = w13 * a14x + w23 * a14y + w33 * a14z;
+        let qa14 = a14x * wa14x + a14y * wa14y + a14z * wa14z;
+        let a15x = x11 - l15 * x15;
+        let a15y = y11 - l15 * y15;
+        let a15z = 1.0 - l15;
+        let wa15x = wf * a15x + w13 * a15z;
+        let wa15y = wg * a15y + w23 * a15z;
+        let wa15z = w13 * a15x + w23 * a15y + w33 * a15z;
+        let qa15 = a15x * wa15x + a15y * wa15y + a15z * wa15z;
+        let a23x = l12 * x12 - l13 * x13;
+        let a23y = l12 * y12 - l13 * y13;
+        let a23z = l12 - l13;
+        let wa23x = wf * a23x + w13 * a23z;
+        let wa23y = wg * a23y + w23 * a23z;
+        let wa23z = w13 * a23x + w23 * a23y + w33 * a23z;
+        let qa23 = a23x * wa23x + a23y * wa23y + a23z * wa23z;
+        let a24x = l12 * x12 - l14 * x14;
+        let a24y = l12 * y12 - l14 * y14;
+        let a24z = l12 - l14;
+        let wa24x = wf * a24x + w13 * a24z;
+        let wa24y = wg * a24y + w23 * a24z;
+        let wa24z = w13 * a24x + w23 * a24y + w33 * a24z;
+        let qa24 = a24x * wa24x + a24y * wa24y + a24z * wa24z;
+        let a25x = l12 * x12 - l15 * x15;
+        let a25y = l12 * y12 - l15 * y15;
+        let a25z = l12 - l15;
+        let wa25x = wf * a25x + w13 * a25z;
+        let wa25y = wg * a25y + w23 * a25z;
+        let wa25z = w13 * a25x + w23 * a25y + w33 * a25z;
+        let qa25 = a25x * wa25x + a25y * wa25y + a25z * wa25z;
+        let a34x = l13 * x13 - l14 * x14;
+        let a34y = l13 * y13 - l14 * y14;
+        let a34z = l13 - l14;
+        let wa34x = wf * a34x + w13 * a34z;
+        let wa34y = wg * a34y + w23 * a34z;
+        let wa34z = w13 * a34x + w23 * a34y + w33 * a34z;
+        let qa34 = a34x * wa34x + a34y * wa34y + a34z * wa34z;
+        let a35x = l13 * x13 - l15 * x15;
+        let a35y = l13 * y13 - l15 * y15;
+        let a35z = l13 - l15;
+        let wa35x = wf * a35x + w13 * a35z;
+        let wa35y = wg * a35y + w23 * a35z;
+        let wa35z = w13 * a35x + w23 * a35y + w33 * a35z;
+        let qa35 = a35x * wa35x + a35y * wa35y + a35z * wa35z;
+        // Row 0: d12_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ21 x21 − λ22 x22‖²_ω
+        {
+            let bx = l21 * x21 - l22 * x22;
+            let by = l21 * y21 - l22 * y22;
+            let bz = l21 - l22;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[0] = qa12 - qb;
+        }
+        // Row 1: d12_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ21 x21 − λ23 x23‖²_ω
+        {
+            let bx = l21 * x21 - l23 * x23;
+            let by = l21 * y21 - l23 * y23;
+            let bz = l21 - l23;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[1] = qa13 - qb;
+        }
+        // Row 2: d12_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ21 x21 − λ24 x24‖²_ω
+        {
+            let bx = l21 * x21 - l24 * x24;
+            let by = l21 * y21 - l24 * y24;
+            let bz = l21 - l24;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[2] = qa14 - qb;
+        }
+        // Row 3: d12_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ21 x21 − λ25 x25‖²_ω
+        {
+            let bx = l21 * x21 - l25 * x25;
+            let by = l21 * y21 - l25 * y25;
+            let bz = l21 - l25;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[3] = qa15 - qb;
+        }
+        // Row 4: d12_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ22 x22 − λ23 x23‖²_ω
+        {
+            let bx = l22 * x22 - l23 * x23;
+            let by = l22 * y22 - l23 * y23;
+            let bz = l22 - l23;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[4] = qa23 - qb;
+        }
+        // Row 5: d12_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ22 x22 − λ24 x24‖²_ω
+        {
+            let bx = l22 * x22 - l24 * x24;
+            let by = l22 * y22 - l24 * y24;
+            let bz = l22 - l24;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[5] = qa24 - qb;
+        }
+        // Row 6: d12_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ22 x22 − λ25 x25‖²_ω
+        {
+            let bx = l22 * x22 - l25 * x25;
+            let by = l22 * y22 - l25 * y25;
+            let bz = l22 - l25;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[6] = qa25 - qb;
+        }
+        // Row 7: d12_34 = ‖λ13 x13 − λ14 x14‖²_ω − ‖λ23 x23 − λ24 x24‖²_ω
+        {
+            let bx = l23 * x23 - l24 * x24;
+            let by = l23 * y23 - l24 * y24;
+            let bz = l23 - l24;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[7] = qa34 - qb;
+        }
+        // Row 8: d12_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ23 x23 − λ25 x25‖²_ω
+        {
+            let bx = l23 * x23 - l25 * x25;
+            let by = l23 * y23 - l25 * y25;
+            let bz = l23 - l25;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[8] = qa35 - qb;
+        }
+        // Row 9: d13_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ31 x31 − λ32 x32‖²_ω
+        {
+            let bx = l31 * x31 - l32 * x32;
+            let by = l31 * y31 - l32 * y32;
+            let bz = l31 - l32;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[9] = qa12 - qb;
+        }
+        // Row 10: d13_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ31 x31 − λ33 x33‖²_ω
+        {
+            let bx = l31 * x31 - l33 * x33;
+            let by = l31 * y31 - l33 * y33;
+            let bz = l31 - l33;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[10] = qa13 - qb;
+        }
+        // Row 11: d13_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ31 x31 − λ34 x34‖²_ω
+        {
+            let bx = l31 * x31 - l34 * x34;
+            let by = l31 * y31 - l34 * y34;
+            let bz = l31 - l34;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[11] = qa14 - qb;
+        }
+        // Row 12: d13_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ31 x31 − λ35 x35‖²_ω
+        {
+            let bx = l31 * x31 - l35 * x35;
+            let by = l31 * y31 - l35 * y35;
+            let bz = l31 - l35;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[12] = qa15 - qb;
+        }
+        // Row 13: d13_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ32 x32 − λ33 x33‖²_ω
+        {
+            let bx = l32 * x32 - l33 * x33;
+            let by = l32 * y32 - l33 * y33;
+            let bz = l32 - l33;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[13] = qa23 - qb;
+        }
+        // Row 14: d13_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ32 x32 − λ34 x34‖²_ω
+        {
+            let bx = l32 * x32 - l34 * x34;
+            let by = l32 * y32 - l34 * y34;
+            let bz = l32 - l34;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[14] = qa24 - qb;
+        }
+        // Row 15: d13_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ32 x32 − λ35 x35‖²_ω
+        {
+            let bx = l32 * x32 - l35 * x35;
+            let by = l32 * y32 - l35 * y35;
+            let bz = l32 - l35;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[15] = qa25 - qb;
+        }
+        // Row 16: d13_34 = ‖λ13 x13 − λ14 x14‖²_ω − ‖λ33 x33 − λ34 x34‖²_ω
+        {
+            let bx = l33 * x33 - l34 * x34;
+            let by = l33 * y33 - l34 * y34;
+            let bz = l33 - l34;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[16] = qa34 - qb;
+        }
+        // Row 17: d13_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ33 x33 − λ35 x35‖²_ω
+        {
+            let bx = l33 * x33 - l35 * x35;
+            let by = l33 * y33 - l35 * y35;
+            let bz = l33 - l35;
+            let wbx = wf * bx + w13 * bz;
+            let wby = wg * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[17] = qa35 - qb;
         }
     }
 }

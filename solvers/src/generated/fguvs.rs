@@ -6,7 +6,8 @@
 //! equation then needs the two vectors `a = λ_p x_p − λ_q x_q` of its sides, `ωa`, and a
 //! sparse Jacobian row (at most four depths and the unknown intrinsics).
 
-use crate::homotopy::{System, C64};
+use crate::homotopy::{Ring, Series, System, C64};
+use std::ops::{Add, Mul, Sub};
 
 /// Solver name.
 pub const NAME: &str = "fguvs";
@@ -1348,406 +1349,11 @@ impl System for DepthEquations {
         }
     }
     fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
-        let x = &x[..NVARS];
-        let p = &p[..NPARAMS];
-        let f = &mut f[..NVARS];
-        let u = x[0];
-        let v = x[1];
-        let wf = x[2];
-        let wg = x[3];
-        let sg = x[4];
-        let l12 = x[5];
-        let l13 = x[6];
-        let l14 = x[7];
-        let l15 = x[8];
-        let l16 = x[9];
-        let l21 = x[10];
-        let l22 = x[11];
-        let l23 = x[12];
-        let l24 = x[13];
-        let l25 = x[14];
-        let l26 = x[15];
-        let l31 = x[16];
-        let l32 = x[17];
-        let l33 = x[18];
-        let l34 = x[19];
-        let l35 = x[20];
-        let l36 = x[21];
-        let x11 = p[0];
-        let y11 = p[6];
-        let x12 = p[1];
-        let y12 = p[7];
-        let x13 = p[2];
-        let y13 = p[8];
-        let x14 = p[3];
-        let y14 = p[9];
-        let x15 = p[4];
-        let y15 = p[10];
-        let x16 = p[5];
-        let y16 = p[11];
-        let x21 = p[12];
-        let y21 = p[18];
-        let x22 = p[13];
-        let y22 = p[19];
-        let x23 = p[14];
-        let y23 = p[20];
-        let x24 = p[15];
-        let y24 = p[21];
-        let x25 = p[16];
-        let y25 = p[22];
-        let x26 = p[17];
-        let y26 = p[23];
-        let x31 = p[24];
-        let y31 = p[30];
-        let x32 = p[25];
-        let y32 = p[31];
-        let x33 = p[26];
-        let y33 = p[32];
-        let x34 = p[27];
-        let y34 = p[33];
-        let x35 = p[28];
-        let y35 = p[34];
-        let x36 = p[29];
-        let y36 = p[35];
-        let w12 = -(wf * sg);
-        let w13 = wf * (v * sg - u);
-        let w22 = wf * (sg * sg) + wg;
-        let w23 = v * (-(wf * (sg * sg)) - wg) + u * (wf * sg);
-        let w33 = v * (v * (wf * (sg * sg) + wg) - u * (wf * (2.0 * sg))) + (u * (u * wf) + 1.0);
-        // View-1 sides a = λ1p x1p − λ1q x1q of the point pairs, shared by their rows
-        let a12x = x11 - l12 * x12;
-        let a12y = y11 - l12 * y12;
-        let a12z = 1.0 - l12;
-        let wa12x = wf * a12x + w12 * a12y + w13 * a12z;
-        let wa12y = w12 * a12x + w22 * a12y + w23 * a12z;
-        let wa12z = w13 * a12x + w23 * a12y + w33 * a12z;
-        let qa12 = a12x * wa12x + a12y * wa12y + a12z * wa12z;
-        let a13x = x11 - l13 * x13;
-        let a13y = y11 - l13 * y13;
-        let a13z = 1.0 - l13;
-        let wa13x = wf * a13x + w12 * a13y + w13 * a13z;
-        let wa13y = w12 * a13x + w22 * a13y + w23 * a13z;
-        let wa13z = w13 * a13x + w23 * a13y + w33 * a13z;
-        let qa13 = a13x * wa13x + a13y * wa13y + a13z * wa13z;
-        let a14x = x11 - l14 * x14;
-        let a14y = y11 - l14 * y14;
-        let a14z = 1.0 - l14;
-        let wa14x = wf * a14x + w12 * a14y + w13 * a14z;
-        let wa14y = w12 * a14x + w22 * a14y + w23 * a14z;
-        let wa14z = w13 * a14x + w23 * a14y + w33 * a14z;
-        let qa14 = a14x * wa14x + a14y * wa14y + a14z * wa14z;
-        let a15x = x11 - l15 * x15;
-        let a15y = y11 - l15 * y15;
-        let a15z = 1.0 - l15;
-        let wa15x = wf * a15x + w12 * a15y + w13 * a15z;
-        let wa15y = w12 * a15x + w22 * a15y + w23 * a15z;
-        let wa15z = w13 * a15x + w23 * a15y + w33 * a15z;
-        let qa15 = a15x * wa15x + a15y * wa15y + a15z * wa15z;
-        let a16x = x11 - l16 * x16;
-        let a16y = y11 - l16 * y16;
-        let a16z = 1.0 - l16;
-        let wa16x = wf * a16x + w12 * a16y + w13 * a16z;
-        let wa16y = w12 * a16x + w22 * a16y + w23 * a16z;
-        let wa16z = w13 * a16x + w23 * a16y + w33 * a16z;
-        let qa16 = a16x * wa16x + a16y * wa16y + a16z * wa16z;
-        let a23x = l12 * x12 - l13 * x13;
-        let a23y = l12 * y12 - l13 * y13;
-        let a23z = l12 - l13;
-        let wa23x = wf * a23x + w12 * a23y + w13 * a23z;
-        let wa23y = w12 * a23x + w22 * a23y + w23 * a23z;
-        let wa23z = w13 * a23x + w23 * a23y + w33 * a23z;
-        let qa23 = a23x * wa23x + a23y * wa23y + a23z * wa23z;
-        let a24x = l12 * x12 - l14 * x14;
-        let a24y = l12 * y12 - l14 * y14;
-        let a24z = l12 - l14;
-        let wa24x = wf * a24x + w12 * a24y + w13 * a24z;
-        let wa24y = w12 * a24x + w22 * a24y + w23 * a24z;
-        let wa24z = w13 * a24x + w23 * a24y + w33 * a24z;
-        let qa24 = a24x * wa24x + a24y * wa24y + a24z * wa24z;
-        let a25x = l12 * x12 - l15 * x15;
-        let a25y = l12 * y12 - l15 * y15;
-        let a25z = l12 - l15;
-        let wa25x = wf * a25x + w12 * a25y + w13 * a25z;
-        let wa25y = w12 * a25x + w22 * a25y + w23 * a25z;
-        let wa25z = w13 * a25x + w23 * a25y + w33 * a25z;
-        let qa25 = a25x * wa25x + a25y * wa25y + a25z * wa25z;
-        let a34x = l13 * x13 - l14 * x14;
-        let a34y = l13 * y13 - l14 * y14;
-        let a34z = l13 - l14;
-        let wa34x = wf * a34x + w12 * a34y + w13 * a34z;
-        let wa34y = w12 * a34x + w22 * a34y + w23 * a34z;
-        let wa34z = w13 * a34x + w23 * a34y + w33 * a34z;
-        let qa34 = a34x * wa34x + a34y * wa34y + a34z * wa34z;
-        let a35x = l13 * x13 - l15 * x15;
-        let a35y = l13 * y13 - l15 * y15;
-        let a35z = l13 - l15;
-        let wa35x = wf * a35x + w12 * a35y + w13 * a35z;
-        let wa35y = w12 * a35x + w22 * a35y + w23 * a35z;
-        let wa35z = w13 * a35x + w23 * a35y + w33 * a35z;
-        let qa35 = a35x * wa35x + a35y * wa35y + a35z * wa35z;
-        let a26x = l12 * x12 - l16 * x16;
-        let a26y = l12 * y12 - l16 * y16;
-        let a26z = l12 - l16;
-        let wa26x = wf * a26x + w12 * a26y + w13 * a26z;
-        let wa26y = w12 * a26x + w22 * a26y + w23 * a26z;
-        let wa26z = w13 * a26x + w23 * a26y + w33 * a26z;
-        let qa26 = a26x * wa26x + a26y * wa26y + a26z * wa26z;
-        let a36x = l13 * x13 - l16 * x16;
-        let a36y = l13 * y13 - l16 * y16;
-        let a36z = l13 - l16;
-        let wa36x = wf * a36x + w12 * a36y + w13 * a36z;
-        let wa36y = w12 * a36x + w22 * a36y + w23 * a36z;
-        let wa36z = w13 * a36x + w23 * a36y + w33 * a36z;
-        let qa36 = a36x * wa36x + a36y * wa36y + a36z * wa36z;
-        let a46x = l14 * x14 - l16 * x16;
-        let a46y = l14 * y14 - l16 * y16;
-        let a46z = l14 - l16;
-        let wa46x = wf * a46x + w12 * a46y + w13 * a46z;
-        let wa46y = w12 * a46x + w22 * a46y + w23 * a46z;
-        let wa46z = w13 * a46x + w23 * a46y + w33 * a46z;
-        let qa46 = a46x * wa46x + a46y * wa46y + a46z * wa46z;
-        // Row 0: d12_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ21 x21 − λ22 x22‖²_ω
-        {
-            let bx = l21 * x21 - l22 * x22;
-            let by = l21 * y21 - l22 * y22;
-            let bz = l21 - l22;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[0] = qa12 - qb;
-        }
-        // Row 1: d12_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ21 x21 − λ23 x23‖²_ω
-        {
-            let bx = l21 * x21 - l23 * x23;
-            let by = l21 * y21 - l23 * y23;
-            let bz = l21 - l23;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[1] = qa13 - qb;
-        }
-        // Row 2: d12_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ21 x21 − λ24 x24‖²_ω
-        {
-            let bx = l21 * x21 - l24 * x24;
-            let by = l21 * y21 - l24 * y24;
-            let bz = l21 - l24;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[2] = qa14 - qb;
-        }
-        // Row 3: d12_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ21 x21 − λ25 x25‖²_ω
-        {
-            let bx = l21 * x21 - l25 * x25;
-            let by = l21 * y21 - l25 * y25;
-            let bz = l21 - l25;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[3] = qa15 - qb;
-        }
-        // Row 4: d12_16 = ‖λ11 x11 − λ16 x16‖²_ω − ‖λ21 x21 − λ26 x26‖²_ω
-        {
-            let bx = l21 * x21 - l26 * x26;
-            let by = l21 * y21 - l26 * y26;
-            let bz = l21 - l26;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[4] = qa16 - qb;
-        }
-        // Row 5: d12_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ22 x22 − λ23 x23‖²_ω
-        {
-            let bx = l22 * x22 - l23 * x23;
-            let by = l22 * y22 - l23 * y23;
-            let bz = l22 - l23;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[5] = qa23 - qb;
-        }
-        // Row 6: d12_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ22 x22 − λ24 x24‖²_ω
-        {
-            let bx = l22 * x22 - l24 * x24;
-            let by = l22 * y22 - l24 * y24;
-            let bz = l22 - l24;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[6] = qa24 - qb;
-        }
-        // Row 7: d12_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ22 x22 − λ25 x25‖²_ω
-        {
-            let bx = l22 * x22 - l25 * x25;
-            let by = l22 * y22 - l25 * y25;
-            let bz = l22 - l25;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[7] = qa25 - qb;
-        }
-        // Row 8: d12_34 = ‖λ13 x13 − λ14 x14‖²_ω − ‖λ23 x23 − λ24 x24‖²_ω
-        {
-            let bx = l23 * x23 - l24 * x24;
-            let by = l23 * y23 - l24 * y24;
-            let bz = l23 - l24;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[8] = qa34 - qb;
-        }
-        // Row 9: d12_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ23 x23 − λ25 x25‖²_ω
-        {
-            let bx = l23 * x23 - l25 * x25;
-            let by = l23 * y23 - l25 * y25;
-            let bz = l23 - l25;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[9] = qa35 - qb;
-        }
-        // Row 10: d13_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ31 x31 − λ32 x32‖²_ω
-        {
-            let bx = l31 * x31 - l32 * x32;
-            let by = l31 * y31 - l32 * y32;
-            let bz = l31 - l32;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[10] = qa12 - qb;
-        }
-        // Row 11: d13_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ31 x31 − λ33 x33‖²_ω
-        {
-            let bx = l31 * x31 - l33 * x33;
-            let by = l31 * y31 - l33 * y33;
-            let bz = l31 - l33;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[11] = qa13 - qb;
-        }
-        // Row 12: d13_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ31 x31 − λ34 x34‖²_ω
-        {
-            let bx = l31 * x31 - l34 * x34;
-            let by = l31 * y31 - l34 * y34;
-            let bz = l31 - l34;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[12] = qa14 - qb;
-        }
-        // Row 13: d13_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ31 x31 − λ35 x35‖²_ω
-        {
-            let bx = l31 * x31 - l35 * x35;
-            let by = l31 * y31 - l35 * y35;
-            let bz = l31 - l35;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[13] = qa15 - qb;
-        }
-        // Row 14: d13_16 = ‖λ11 x11 − λ16 x16‖²_ω − ‖λ31 x31 − λ36 x36‖²_ω
-        {
-            let bx = l31 * x31 - l36 * x36;
-            let by = l31 * y31 - l36 * y36;
-            let bz = l31 - l36;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[14] = qa16 - qb;
-        }
-        // Row 15: d13_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ32 x32 − λ33 x33‖²_ω
-        {
-            let bx = l32 * x32 - l33 * x33;
-            let by = l32 * y32 - l33 * y33;
-            let bz = l32 - l33;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[15] = qa23 - qb;
-        }
-        // Row 16: d13_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ32 x32 − λ34 x34‖²_ω
-        {
-            let bx = l32 * x32 - l34 * x34;
-            let by = l32 * y32 - l34 * y34;
-            let bz = l32 - l34;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[16] = qa24 - qb;
-        }
-        // Row 17: d13_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ32 x32 − λ35 x35‖²_ω
-        {
-            let bx = l32 * x32 - l35 * x35;
-            let by = l32 * y32 - l35 * y35;
-            let bz = l32 - l35;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[17] = qa25 - qb;
-        }
-        // Row 18: d13_26 = ‖λ12 x12 − λ16 x16‖²_ω − ‖λ32 x32 − λ36 x36‖²_ω
-        {
-            let bx = l32 * x32 - l36 * x36;
-            let by = l32 * y32 - l36 * y36;
-            let bz = l32 - l36;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[18] = qa26 - qb;
-        }
-        // Row 19: d13_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ33 x33 − λ35 x35‖²_ω
-        {
-            let bx = l33 * x33 - l35 * x35;
-            let by = l33 * y33 - l35 * y35;
-            let bz = l33 - l35;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[19] = qa35 - qb;
-        }
-        // Row 20: d13_36 = ‖λ13 x13 − λ16 x16‖²_ω − ‖λ33 x33 − λ36 x36‖²_ω
-        {
-            let bx = l33 * x33 - l36 * x36;
-            let by = l33 * y33 - l36 * y36;
-            let bz = l33 - l36;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[20] = qa36 - qb;
-        }
-        // Row 21: d13_46 = ‖λ14 x14 − λ16 x16‖²_ω − ‖λ34 x34 − λ36 x36‖²_ω
-        {
-            let bx = l34 * x34 - l36 * x36;
-            let by = l34 * y34 - l36 * y36;
-            let bz = l34 - l36;
-            let wbx = wf * bx + w12 * by + w13 * bz;
-            let wby = w12 * bx + w22 * by + w23 * bz;
-            let wbz = w13 * bx + w23 * by + w33 * bz;
-            let qb = bx * wbx + by * wby + bz * wbz;
-            f[21] = qa46 - qb;
-        }
+        Self::value(x, p, f);
+    }
+    fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
+        Self::value(x, p, f);
+        true
     }
     fn evaluate_dp(&self, x: &[C64], p: &[C64], dp: &[C64], out: &mut [C64]) {
         let x = &x[..NVARS];
@@ -2220,6 +1826,416 @@ impl System for DepthEquations {
             let dby = l34 * dy34 - l36 * dy36;
             let pb = dbx * wbx + dby * wby;
             out[21] = 2.0 * (pa46 - pb);
+        }
+    }
+}
+
+impl DepthEquations {
+    /// `F(x; p)` over any [`Ring`]: values (`C64`) or Taylor coefficients ([`Series`]).
+    #[inline(always)]
+    fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T])
+    where
+        f64: Add<T, Output = T> + Sub<T, Output = T> + Mul<T, Output = T>,
+    {
+        let x = &x[..NVARS];
+        let p = &p[..NPARAMS];
+        let f = &mut f[..NVARS];
+        let u = x[0];
+        let v = x[1];
+        let wf = x[2];
+        let wg = x[3];
+        let sg = x[4];
+        let l12 = x[5];
+        let l13 = x[6];
+        let l14 = x[7];
+        let l15 = x[8];
+        let l16 = x[9];
+        let l21 = x[10];
+        let l22 = x[11];
+        let l23 = x[12];
+        let l24 = x[13];
+        let l25 = x[14];
+        let l26 = x[15];
+        let l31 = x[16];
+        let l32 = x[17];
+        let l33 = x[18];
+        let l34 = x[19];
+        let l35 = x[20];
+        let l36 = x[21];
+        let x11 = p[0];
+        let y11 = p[6];
+        let x12 = p[1];
+        let y12 = p[7];
+        let x13 = p[2];
+        let y13 = p[8];
+        let x14 = p[3];
+        let y14 = p[9];
+        let x15 = p[4];
+        let y15 = p[10];
+        let x16 = p[5];
+        let y16 = p[11];
+        let x21 = p[12];
+        let y21 = p[18];
+        let x22 = p[13];
+        let y22 = p[19];
+        let x23 = p[14];
+        let y23 = p[20];
+        let x24 = p[15];
+        let y24 = p[21];
+        let x25 = p[16];
+        let y25 = p[22];
+        let x26 = p[17];
+        let y26 = p[23];
+        let x31 = p[24];
+        let y31 = p[30];
+        let x32 = p[25];
+        let y32 = p[31];
+        let x33 = p[26];
+        let y33 = p[32];
+        let x34 = p[27];
+        let y34 = p[33];
+        let x35 = p[28];
+        let y35 = p[34];
+        let x36 = p[29];
+        let y36 = p[35];
+        let w12 = -(wf * sg);
+        let w13 = wf * (v * sg - u);
+        let w22 = wf * (sg * sg) + wg;
+        let w23 = v * (-(wf * (sg * sg)) - wg) + u * (wf * sg);
+        let w33 = v * (v * (wf * (sg * sg) + wg) - u * (wf * (2.0 * sg))) + (u * (u * wf) + 1.0);
+        // View-1 sides a = λ1p x1p − λ1q x1q of the point pairs, shared by their rows
+        let a12x = x11 - l12 * x12;
+        let a12y = y11 - l12 * y12;
+        let a12z = 1.0 - l12;
+        let wa12x = wf * a12x + w12 * a12y + w13 * a12z;
+        let wa12y = w12 * a12x + w22 * a12y + w23 * a12z;
+        let wa12z = w13 * a12x + w23 * a12y + w33 * a12z;
+        let qa12 = a12x * wa12x + a12y * wa12y + a12z * wa12z;
+        let a13x = x11 - l13 * x13;
+        let a13y = y11 - l13 * y13;
+        let a13z = 1.0 - l13;
+        let wa13x = wf * a13x + w12 * a13y + w13 * a13z;
+        let wa13y = w12 * a13x + w22 * a13y + w23 * a13z;
+        let wa13z = w13 * a13x + w23 * a13y + w33 * a13z;
+        let qa13 = a13x * wa13x + a13y * wa13y + a13z * wa13z;
+        let a14x = x11 - l14 * x14;
+        let a14y = y11 - l14 * y14;
+        let a14z = 1.0 - l14;
+        let wa14x = wf * a14x + w12 * a14y + w13 * a14z;
+        let wa14y = w12 * a14x + w22 * a14y + w23 * a14z;
+        let wa14z = w13 * a14x + w23 * a14y + w33 * a14z;
+        let qa14 = a14x * wa14x + a14y * wa14y + a14z * wa14z;
+        let a15x = x11 - l15 * x15;
+        let a15y = y11 - l15 * y15;
+        let a15z = 1.0 - l15;
+        let wa15x = wf * a15x + w12 * a15y + w13 * a15z;
+        let wa15y = w12 * a15x + w22 * a15y + w23 * a15z;
+        let wa15z = w13 * a15x + w23 * a15y + w33 * a15z;
+        let qa15 = a15x * wa15x + a15y * wa15y + a15z * wa15z;
+        let a16x = x11 - l16 * x16;
+        let a16y = y11 - l16 * y16;
+        let a16z = 1.0 - l16;
+        let wa16x = wf * a16x + w12 * a16y + w13 * a16z;
+        let wa16y = w12 * a16x + w22 * a16y + w23 * a16z;
+        let wa16z = w13 * a16x + w23 * a16y + w33 * a16z;
+        let qa16 = a16x * wa16x + a16y * wa16y + a16z * wa16z;
+        let a23x = l12 * x12 - l13 * x13;
+        let a23y = l12 * y12 - l13 * y13;
+        let a23z = l12 - l13;
+        let wa23x = wf * a23x + w12 * a23y + w13 * a23z;
+        let wa23y = w12 * a23x + w22 * a23y + w23 * a23z;
+        let wa23z = w13 * a23x + w23 * a23y + w33 * a23z;
+        let qa23 = a23x * wa23x + a23y * wa23y + a23z * wa23z;
+        let a24x = l12 * x12 - l14 * x14;
+        let a24y = l12 * y12 - l14 * y14;
+        let a24z = l12 - l14;
+        let wa24x = wf * a24x + w12 * a24y + w13 * a24z;
+        let wa24y = w12 * a24x + w22 * a24y + w23 * a24z;
+        let wa24z = w13 * a24x + w23 * a24y + w33 * a24z;
+        let qa24 = a24x * wa24x + a24y * wa24y + a24z * wa24z;
+        let a25x = l12 * x12 - l15 * x15;
+        let a25y = l12 * y12 - l15 * y15;
+        let a25z = l12 - l15;
+        let wa25x = wf * a25x + w12 * a25y + w13 * a25z;
+        let wa25y = w12 * a25x + w22 * a25y + w23 * a25z;
+        let wa25z = w13 * a25x + w23 * a25y + w33 * a25z;
+        let qa25 = a25x * wa25x + a25y * wa25y + a25z * wa25z;
+        let a34x = l13 * x13 - l14 * x14;
+        let a34y = l13 * y13 - l14 * y14;
+        let a34z = l13 - l14;
+        let wa34x = wf * a34x + w12 * a34y + w13 * a34z;
+        let wa34y = w12 * a34x + w22 * a34y + w23 * a34z;
+        let wa34z = w13 * a34x + w23 * a34y + w33 * a34z;
+        let qa34 = a34x * wa34x + a34y * wa34y + a34z * wa34z;
+        let a35x = l13 * x13 - l15 * x15;
+        let a35y = l13 * y13 - l15 * y15;
+        let a35z = l13 - l15;
+        let wa35x = wf * a35x + w12 * a35y + w13 * a35z;
+        let wa35y = w12 * a35x + w22 * a35y + w23 * a35z;
+        let wa35z = w13 * a35x + w23 * a35y + w33 * a35z;
+        let qa35 = a35x * wa35x + a35y * wa35y + a35z * wa35z;
+        let a26x = l12 * x12 - l16 * x16;
+        let a26y = l12 * y12 - l16 * y16;
+        let a26z = l12 - l16;
+        let wa26x = wf * a26x + w12 * a26y + w13 * a26z;
+        let wa26y = w12 * a26x + w22 * a26y + w23 * a26z;
+        let wa26z = w13 * a26x + w23 * a26y + w33 * a26z;
+        let qa26 = a26x * wa26x + a26y * wa26y + a26z * wa26z;
+        let a36x = l13 * x13 - l16 * x16;
+        let a36y = l13 * y13 - l16 * y16;
+        let a36z = l13 - l16;
+        let wa36x = wf * a36x + w12 * a36y + w13 * a36z;
+        let wa36y = w12 * a36x + w22 * a36y + w23 * a36z;
+        let wa36z = w13 * a36x + w23 * a36y + w33 * a36z;
+        let qa36 = a36x * wa36x + a36y * wa36y + a36z * wa36z;
+        let a46x = l14 * x14 - l16 * x16;
+        let a46y = l14 * y14 - l16 * y16;
+        let a46z = l14 - l16;
+        let wa46x = wf * a46x + w12 * a46y + w13 * a46z;
+        let wa46y = w12 * a46x + w22 * a46y + w23 * a46z;
+        let wa46z = w13 * a46x + w23 * a46y + w33 * a46z;
+        let qa46 = a46x * wa46x + a46y * wa46y + a46z * wa46z;
+        // Row 0: d12_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ21 x21 − λ22 x22‖²_ω
+        {
+            let bx = l21 * x21 - l22 * x22;
+            let by = l21 * y21 - l22 * y22;
+            let bz = l21 - l22;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[0] = qa12 - qb;
+        }
+        // Row 1: d12_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ21 x21 − λ23 x23‖²_ω
+        {
+            let bx = l21 * x21 - l23 * x23;
+            let by = l21 * y21 - l23 * y23;
+            let bz = l21 - l23;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[1] = qa13 - qb;
+        }
+        // Row 2: d12_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ21 x21 − λ24 x24‖²_ω
+        {
+            let bx = l21 * x21 - l24 * x24;
+            let by = l21 * y21 - l24 * y24;
+            let bz = l21 - l24;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[2] = qa14 - qb;
+        }
+        // Row 3: d12_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ21 x21 − λ25 x25‖²_ω
+        {
+            let bx = l21 * x21 - l25 * x25;
+            let by = l21 * y21 - l25 * y25;
+            let bz = l21 - l25;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[3] = qa15 - qb;
+        }
+        // Row 4: d12_16 = ‖λ11 x11 − λ16 x16‖²_ω − ‖λ21 x21 − λ26 x26‖²_ω
+        {
+            let bx = l21 * x21 - l26 * x26;
+            let by = l21 * y21 - l26 * y26;
+            let bz = l21 - l26;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[4] = qa16 - qb;
+        }
+        // Row 5: d12_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ22 x22 − λ23 x23‖²_ω
+        {
+            let bx = l22 * x22 - l23 * x23;
+            let by = l22 * y22 - l23 * y23;
+            let bz = l22 - l23;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[5] = qa23 - qb;
+        }
+        // Row 6: d12_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ22 x22 − λ24 x24‖²_ω
+        {
+            let bx = l22 * x22 - l24 * x24;
+            let by = l22 * y22 - l24 * y24;
+            let bz = l22 - l24;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[6] = qa24 - qb;
+        }
+        // Row 7: d12_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ22 x22 − λ25 x25‖²_ω
+        {
+            let bx = l22 * x22 - l25 * x25;
+            let by = l22 * y22 - l25 * y25;
+            let bz = l22 - l25;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[7] = qa25 - qb;
+        }
+        // Row 8: d12_34 = ‖λ13 x13 − λ14 x14‖²_ω − ‖λ23 x23 − λ24 x24‖²_ω
+        {
+            let bx = l23 * x23 - l24 * x24;
+            let by = l23 * y23 - l24 * y24;
+            let bz = l23 - l24;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[8] = qa34 - qb;
+        }
+        // Row 9: d12_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ23 x23 − λ25 x25‖²_ω
+        {
+            let bx = l23 * x23 - l25 * x25;
+            let by = l23 * y23 - l25 * y25;
+            let bz = l23 - l25;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[9] = qa35 - qb;
+        }
+        // Row 10: d13_12 = ‖λ11 x11 − λ12 x12‖²_ω − ‖λ31 x31 − λ32 x32‖²_ω
+        {
+            let bx = l31 * x31 - l32 * x32;
+            let by = l31 * y31 - l32 * y32;
+            let bz = l31 - l32;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[10] = qa12 - qb;
+        }
+        // Row 11: d13_13 = ‖λ11 x11 − λ13 x13‖²_ω − ‖λ31 x31 − λ33 x33‖²_ω
+        {
+            let bx = l31 * x31 - l33 * x33;
+            let by = l31 * y31 - l33 * y33;
+            let bz = l31 - l33;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[11] = qa13 - qb;
+        }
+        // Row 12: d13_14 = ‖λ11 x11 − λ14 x14‖²_ω − ‖λ31 x31 − λ34 x34‖²_ω
+        {
+            let bx = l31 * x31 - l34 * x34;
+            let by = l31 * y31 - l34 * y34;
+            let bz = l31 - l34;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[12] = qa14 - qb;
+        }
+        // Row 13: d13_15 = ‖λ11 x11 − λ15 x15‖²_ω − ‖λ31 x31 − λ35 x35‖²_ω
+        {
+            let bx = l31 * x31 - l35 * x35;
+            let by = l31 * y31 - l35 * y35;
+            let bz = l31 - l35;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[13] = qa15 - qb;
+        }
+        // Row 14: d13_16 = ‖λ11 x11 − λ16 x16‖²_ω − ‖λ31 x31 − λ36 x36‖²_ω
+        {
+            let bx = l31 * x31 - l36 * x36;
+            let by = l31 * y31 - l36 * y36;
+            let bz = l31 - l36;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[14] = qa16 - qb;
+        }
+        // Row 15: d13_23 = ‖λ12 x12 − λ13 x13‖²_ω − ‖λ32 x32 − λ33 x33‖²_ω
+        {
+            let bx = l32 * x32 - l33 * x33;
+            let by = l32 * y32 - l33 * y33;
+            let bz = l32 - l33;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[15] = qa23 - qb;
+        }
+        // Row 16: d13_24 = ‖λ12 x12 − λ14 x14‖²_ω − ‖λ32 x32 − λ34 x34‖²_ω
+        {
+            let bx = l32 * x32 - l34 * x34;
+            let by = l32 * y32 - l34 * y34;
+            let bz = l32 - l34;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[16] = qa24 - qb;
+        }
+        // Row 17: d13_25 = ‖λ12 x12 − λ15 x15‖²_ω − ‖λ32 x32 − λ35 x35‖²_ω
+        {
+            let bx = l32 * x32 - l35 * x35;
+            let by = l32 * y32 - l35 * y35;
+            let bz = l32 - l35;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[17] = qa25 - qb;
+        }
+        // Row 18: d13_26 = ‖λ12 x12 − λ16 x16‖²_ω − ‖λ32 x32 − λ36 x36‖²_ω
+        {
+            let bx = l32 * x32 - l36 * x36;
+            let by = l32 * y32 - l36 * y36;
+            let bz = l32 - l36;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[18] = qa26 - qb;
+        }
+        // Row 19: d13_35 = ‖λ13 x13 − λ15 x15‖²_ω − ‖λ33 x33 − λ35 x35‖²_ω
+        {
+            let bx = l33 * x33 - l35 * x35;
+            let by = l33 * y33 - l35 * y35;
+            let bz = l33 - l35;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[19] = qa35 - qb;
+        }
+        // Row 20: d13_36 = ‖λ13 x13 − λ16 x16‖²_ω − ‖λ33 x33 − λ36 x36‖²_ω
+        {
+            let bx = l33 * x33 - l36 * x36;
+            let by = l33 * y33 - l36 * y36;
+            let bz = l33 - l36;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[20] = qa36 - qb;
+        }
+        // Row 21: d13_46 = ‖λ14 x14 − λ16 x16‖²_ω − ‖λ34 x34 − λ36 x36‖²_ω
+        {
+            let bx = l34 * x34 - l36 * x36;
+            let by = l34 * y34 - l36 * y36;
+            let bz = l34 - l36;
+            let wbx = wf * bx + w12 * by + w13 * bz;
+            let wby = w12 * bx + w22 * by + w23 * bz;
+            let wbz = w13 * bx + w23 * by + w33 * bz;
+            let qb = bx * wbx + by * wby + bz * wbz;
+            f[21] = qa46 - qb;
         }
     }
 }

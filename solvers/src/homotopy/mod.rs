@@ -21,12 +21,20 @@ pub trait System: Sync {
     fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]);
     /// Writes the directional parameter derivative `(∂F/∂p)·dp` into `out` (length `n`).
     fn evaluate_dp(&self, x: &[C64], p: &[C64], dp: &[C64], out: &mut [C64]);
+    /// Writes `F(x(s); p(s))` as power series truncated after `s³` ([`Series`]), given those of
+    /// `x` and `p`, and returns `true`. A system that cannot evaluate on series (the default)
+    /// returns `false` and is tracked with the Runge–Kutta predictor instead of Padé
+    /// (docs/homotopy.md §Predictor).
+    fn evaluate_series(&self, _x: &[Series], _p: &[Series], _f: &mut [Series]) -> bool {
+        false
+    }
 }
 
 mod endgame;
 mod linear;
 mod path;
 mod predictor;
+mod series;
 #[cfg(test)]
 mod tests;
 mod tracker;
@@ -37,8 +45,9 @@ pub use endgame::{
     SINGULAR_CONDITION, START_TOL,
 };
 pub use path::ParameterPath;
+pub use series::{Ring, Series, SERIES_LEN};
 pub use tracker::{
-    track, track_all, track_with, PathResult, PathStatus, TrackerOptions, CONTRACTION,
+    track, track_all, track_with, PathResult, PathStatus, Predictor, TrackerOptions, CONTRACTION,
     CORRECTOR_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS, MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS,
     MIN_STEP, PREDICTOR_ERROR_TARGET, RETRIES,
 };

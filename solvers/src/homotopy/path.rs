@@ -6,7 +6,7 @@
 //! discriminant has real codimension one; a random complex `b` avoids the discriminant (complex
 //! codimension one, real codimension two) with probability one.
 
-use super::C64;
+use super::{Series, C64};
 
 /// A (possibly bent) segment from `p₀` to `p₁` in parameter space.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,5 +67,22 @@ pub(crate) fn velocity(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: 
         if let Some(bend) = bend {
             *o += bend[i] * c;
         }
+    }
+}
+
+/// The Taylor series of `s ↦ p(t + s)` into `out`: `p(t) + p'(t)·s − b·s²` (exact: the path is
+/// quadratic in `t`).
+pub(crate) fn series(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [Series]) {
+    let (a, b, c, d) = (1.0 - t, t, t * (1.0 - t), 1.0 - 2.0 * t);
+    let zero = C64::new(0.0, 0.0);
+    for (i, o) in out.iter_mut().enumerate() {
+        let (p0, p1) = (path.start[i], path.target[i]);
+        let mut coeffs = [p0 * a + p1 * b, p1 - p0, zero, zero];
+        if let Some(bend) = bend {
+            coeffs[0] += bend[i] * c;
+            coeffs[1] += bend[i] * d;
+            coeffs[2] = -bend[i];
+        }
+        *o = Series(coeffs);
     }
 }

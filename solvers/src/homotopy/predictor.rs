@@ -1,18 +1,27 @@
-//! Predictor: the classical fourth-order Runge–Kutta method on the Davidenko equation
+//! Predictors along the solution path of `F(x; p(t)) = 0` (docs/homotopy.md §Predictor).
+//!
+//! Every regular path satisfies the Davidenko equation
 //!
 //! ```text
-//! ∂F/∂x · ẋ + ∂F/∂p · ṗ(t) = 0   ⇔   ẋ = −(∂F/∂x)⁻¹ (∂F/∂p)·ṗ(t),
+//! ∂F/∂x · ẋ + ∂F/∂p · ṗ(t) = 0   ⇔   ẋ = −(∂F/∂x)⁻¹ (∂F/∂p)·ṗ(t).
 //! ```
 //!
-//! the ODE satisfied by every regular solution path of `F(x; p(t)) = 0`. Its local error is
-//! `O(h⁵)`; the tracker measures it as the size of the first Newton correction and adapts `h`
-//! so that it stays near a target (Timme 2021 §3 uses a Padé predictor and an a-priori error
-//! model; Runge–Kutta with an a-posteriori estimate is the simpler alternative it discusses).
+//! - [`pade`] (the default, for systems that evaluate on [`Series`]): the Taylor coefficients
+//!   `x₁, x₂, x₃` of `x(t + s)` from one LU factorisation — order `k` solves
+//!   `∂F/∂x · x_k = −[F(x₀ + … + x_{k−1}s^{k−1}; p(t + s))]_k`, the `s^k` coefficient of `F`
+//!   on the truncated path — then the Padé(2, 1) approximant of each component (Timme 2021,
+//!   "Mixed precision path tracking for polynomial homotopy continuation", §4). Local error
+//!   `O(h⁴)`; the rational form follows a nearby branch point far better than a polynomial.
+//! - [`rk4`]: the classical fourth-order Runge–Kutta method on the Davidenko equation, four
+//!   tangents (three fresh LU factorisations) per step; local error `O(h⁵)`.
+//!
+//! The tracker measures the local error as the size of the first Newton correction and adapts
+//! `h` so that it stays near a target.
 
 use super::linear::{lu_factor, lu_solve, ZeroPivot};
-use super::path::{point, velocity, ParameterPath};
+use super::path::{point, series, velocity, ParameterPath};
 use super::workspace::Workspace;
-use super::{System, C64};
+use super::{Series, System, C64};
 
 /// The homotopy of one tracking attempt: the system, the parameter path and the bend in use.
 pub(crate) struct Homotopy<'a, S: ?Sized> {
@@ -106,4 +115,66 @@ pub(crate) fn rk4<S: System + ?Sized>(
         xs[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * c;
     }
     Ok(())
+}
+
+/// The Taylor coefficients `x₁, x₂, x₃` of the path through `(ws.x, t)` into `ws.k[0..3]`
+/// (module documentation). `lu_ready` as for [`rk4`]; afterwards `ws.jac` holds the LU factors
+/// of `∂F/∂x` at `(ws.x, t)`.
+pub(crate) fn taylor<S: System + ?Sized>(
+    hom: &Homotopy<S>,
+    ws: &mut Workspace,
+    t: f64,
+    lu_ready: bool,
+) -> Result<(), ZeroPivot> {
+    let Workspace {
+        n,
+        x,
+        k,
+        f,
+        jac,
+        piv,
+        p,
+        dp,
+        xser,
+        pser,
+        fser,
+        ..
+    } = ws;
+    let [x1, x2, x3, _] = k;
+    tangent(hom, t, x, lu_ready, (jac, piv, f, p, dp), x1)?;
+    series(hom.path, hom.bend, t, pser);
+    let zero = C64::new(0.0, 0.0);
+    for ((s, &x0), &v) in xser.iter_mut().zip(x.iter()).zip(x1.iter()) {
+        *s = Series([x0, v, zero, zero]);
+    }
+    for (order, out) in [(2, &mut *x2), (3, &mut *x3)] {
+        hom.sys.evaluate_series(xser, pser, fser);
+        for (o, v) in out.iter_mut().zip(fser.iter()) {
+            *o = -v.0[order];
+        }
+        lu_solve(jac, *n, piv, out);
+        for (s, &v) in xser.iter_mut().zip(out.iter()) {
+            s.0[order] = v;
+        }
+    }
+    Ok(())
+}
+
+/// The Padé(2, 1) prediction at `t + h` from the Taylor coefficients in `ws.k` ([`taylor`]),
+/// into `ws.xs`. Per component, `(a₀ + a₁h + a₂h²)/(1 + bh)` with `b = −x₃/x₂` reproduces the
+/// series through `h³`; it differs from the cubic Taylor polynomial by `x₃h³·Σ_{j≥1}(−bh)^j`,
+/// at most the last Taylor term itself while `|bh| ≤ ½`. Where the estimated pole `−1/b` is
+/// closer than `2h` (or `x₂ = 0`) the component takes the Taylor polynomial: a pole inside the
+/// step would make the rational prediction unbounded.
+pub(crate) fn pade(ws: &mut Workspace, h: f64) {
+    let [x1, x2, x3, _] = &ws.k;
+    for i in 0..ws.n {
+        let (c0, c1, c2, c3) = (ws.x[i], x1[i], x2[i], x3[i]);
+        ws.xs[i] = if c3.norm() * h <= 0.5 * c2.norm() && c2.norm() > 0.0 {
+            let b = -c3 / c2;
+            (c0 + (c1 + b * c0) * h + (c2 + b * c1) * (h * h)) / (b * h + 1.0)
+        } else {
+            c0 + (c1 + (c2 + c3 * h) * h) * h
+        };
+    }
 }

@@ -11,6 +11,12 @@ fn c(re: f64, im: f64) -> C64 {
 /// double root.
 struct Quadratic;
 
+impl Quadratic {
+    fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T]) {
+        f[0] = p[0] * x[0] * x[0] + x[0] - p[1];
+    }
+}
+
 impl System for Quadratic {
     fn nvars(&self) -> usize {
         1
@@ -23,10 +29,14 @@ impl System for Quadratic {
         jac[0] = p[0] * x[0] * 2.0 + 1.0;
     }
     fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
-        f[0] = p[0] * x[0] * x[0] + x[0] - p[1];
+        Self::value(x, p, f);
     }
     fn evaluate_dp(&self, x: &[C64], _p: &[C64], dp: &[C64], out: &mut [C64]) {
         out[0] = dp[0] * x[0] * x[0] - dp[1];
+    }
+    fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
+        Self::value(x, p, f);
+        true
     }
 }
 
@@ -38,6 +48,13 @@ fn quadratic_roots(a: C64, b: C64) -> [C64; 2] {
 /// `F(x, y; a, b) = (x² + y² − a, x·y − b)`: four roots `x = ±√((a ± √(a² − 4b²))/2)`,
 /// `y = b/x`.
 struct CircleHyperbola;
+
+impl CircleHyperbola {
+    fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T]) {
+        f[0] = x[0] * x[0] + x[1] * x[1] - p[0];
+        f[1] = x[0] * x[1] - p[1];
+    }
+}
 
 impl System for CircleHyperbola {
     fn nvars(&self) -> usize {
@@ -51,12 +68,15 @@ impl System for CircleHyperbola {
         jac.copy_from_slice(&[x[0] * 2.0, x[1] * 2.0, x[1], x[0]]);
     }
     fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
-        f[0] = x[0] * x[0] + x[1] * x[1] - p[0];
-        f[1] = x[0] * x[1] - p[1];
+        Self::value(x, p, f);
     }
     fn evaluate_dp(&self, _x: &[C64], _p: &[C64], dp: &[C64], out: &mut [C64]) {
         out[0] = -dp[0];
         out[1] = -dp[1];
+    }
+    fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
+        Self::value(x, p, f);
+        true
     }
 }
 
@@ -89,21 +109,59 @@ fn quadratic_roots_are_tracked_to_their_closed_form() {
         .map(|&r| vec![r])
         .collect();
     let path = ParameterPath::segment(p0, p1.clone());
-    let res = track_all(&Quadratic, &starts, &path, &TrackerOptions::default()).unwrap();
     let want = quadratic_roots(p1[0], p1[1]);
-    let mut hit = [false; 2];
-    for r in &res {
-        assert_eq!(r.status, PathStatus::Success, "{r:?}");
-        assert!(r.residual < 1e-13 && r.condition < 1e3);
-        assert!(r.steps >= 10 && r.steps < 100, "{} steps", r.steps);
-        let k = want.iter().position(|w| close(&r.x, &[*w], 1e-12)).unwrap();
-        hit[k] = true;
+    for predictor in [Predictor::Pade, Predictor::RungeKutta] {
+        let opts = TrackerOptions {
+            predictor,
+            ..TrackerOptions::default()
+        };
+        let res = track_all(&Quadratic, &starts, &path, &opts).unwrap();
+        let mut hit = [false; 2];
+        for r in &res {
+            assert_eq!(r.status, PathStatus::Success, "{predictor:?}: {r:?}");
+            assert!(r.residual < 1e-13 && r.condition < 1e3);
+            assert!(r.steps >= 10 && r.steps < 100, "{} steps", r.steps);
+            let k = want.iter().position(|w| close(&r.x, &[*w], 1e-12)).unwrap();
+            hit[k] = true;
+        }
+        assert_eq!(
+            hit,
+            [true, true],
+            "{predictor:?}: the paths must end at distinct roots"
+        );
     }
-    assert_eq!(
-        hit,
-        [true, true],
-        "the two paths must end at distinct roots"
-    );
+}
+
+/// The Taylor coefficients of the predictor are those of the closed-form path: for
+/// `x² + x − b(t)` (`a = 1`), `x(t + s) = (−1 + √(P₀ + P₁s))/2` with `P = 1 + 4b`, whose
+/// coefficients are `½√P₀·C(½, k)·(P₁/P₀)^k` for `k ≥ 1` (binomial series).
+#[test]
+fn taylor_coefficients_match_the_binomial_series() {
+    use super::predictor::{taylor, Homotopy};
+    let (b0, b1) = (c(0.4, 0.9), c(-1.3, 0.2));
+    let path = ParameterPath::segment(vec![c(1.0, 0.0), b0], vec![c(1.0, 0.0), b1]);
+    let t = 0.3;
+    let b = b0 + (b1 - b0) * t;
+    let (p0, p1) = (b * 4.0 + 1.0, (b1 - b0) * 4.0);
+    let root = p0.sqrt();
+    let mut ws = Workspace::new(&Quadratic);
+    ws.x[0] = (root - 1.0) / 2.0;
+    let hom = Homotopy {
+        sys: &Quadratic,
+        path: &path,
+        bend: None,
+    };
+    taylor(&hom, &mut ws, t, false).unwrap();
+    let mut binom = 1.0;
+    for k in 1..=3 {
+        binom *= (0.5 - (k - 1) as f64) / k as f64;
+        let want = root * 0.5 * binom * (p1 / p0).powi(k as i32);
+        let got = ws.k[k - 1][0];
+        assert!(
+            (got - want).norm() < 1e-13 * want.norm().max(1.0),
+            "x{k}: {got} vs {want}"
+        );
+    }
 }
 
 #[test]

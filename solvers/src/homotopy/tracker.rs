@@ -1,18 +1,19 @@
 //! Predictor–corrector path tracking with adaptive step size (docs/homotopy.md §Tracker).
 //!
-//! One step from `t` to `t + h`: an RK4 prediction ([`predictor`](super::predictor)), then at
-//! most [`MAX_CORRECTOR_ITERS`] Newton iterations at `t + h`. The step is accepted when Newton
+//! One step from `t` to `t + h`: a Padé(2, 1) prediction from the Taylor coefficients of the
+//! path, or an RK4 prediction for systems without series evaluation
+//! ([`predictor`](super::predictor)), then at most [`MAX_CORRECTOR_ITERS`] Newton iterations at `t + h`. The step is accepted when Newton
 //! converges *and contracts*: the first correction `δ₀` (the predictor's local error) is at most
 //! [`MAX_PREDICTOR_ERROR`] and every later correction is at most [`CONTRACTION`] times the
 //! previous one. This is the a-posteriori form of the criterion of Timme (2021) §3: a prediction
 //! inside the region of quadratic Newton convergence of the right path cannot be attracted to
 //! another path. The next step size aims `δ₀` at [`PREDICTOR_ERROR_TARGET`] with the `h⁵`
-//! error model of RK4. All norms are relative: `‖v‖_∞ / max(1, ‖x‖_∞)`.
+//! error model of the predictor (`h⁴` for Padé(2, 1), `h⁵` for RK4). All norms are relative: `‖v‖_∞ / max(1, ‖x‖_∞)`.
 
 use super::endgame;
 use super::linear::{abs1, lu_factor, lu_solve};
 use super::path::ParameterPath;
-use super::predictor::{rk4, Homotopy};
+use super::predictor::{pade, rk4, taylor, Homotopy};
 use super::workspace::Workspace;
 use super::{HomotopyError, System, C64};
 use rand::{Rng, SeedableRng};
@@ -50,10 +51,42 @@ pub const MAX_STEPS: usize = 2000;
 /// Re-runs of a failed path (docs/homotopy.md §Re-runs).
 pub const RETRIES: usize = 2;
 
+/// Which predictor the tracker uses (docs/homotopy.md §Predictor).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Predictor {
+    /// Padé(2, 1) from Taylor coefficients (one LU factorisation per step) where the system
+    /// evaluates on series ([`System::evaluate_series`]), else Runge–Kutta.
+    Pade,
+    /// Classical fourth-order Runge–Kutta (three fresh LU factorisations per step).
+    RungeKutta,
+}
+
+impl Predictor {
+    /// The predictor actually used for `system` (Padé needs series evaluation), probed once
+    /// per path with the workspace's series buffers.
+    fn resolve<S: System + ?Sized>(self, system: &S, ws: &mut Workspace) -> Predictor {
+        match self {
+            Predictor::Pade if system.evaluate_series(&ws.xser, &ws.pser, &mut ws.fser) => {
+                Predictor::Pade
+            }
+            _ => Predictor::RungeKutta,
+        }
+    }
+
+    /// Exponent of the local error model `δ₀ ∝ h^q`.
+    fn error_order(self) -> f64 {
+        match self {
+            Predictor::Pade => 4.0,
+            Predictor::RungeKutta => 5.0,
+        }
+    }
+}
+
 /// Tracker settings; [`Default`] gives the documented constants above and those of
 /// [`endgame`](super::endgame).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackerOptions {
+    pub predictor: Predictor,
     pub initial_step: f64,
     pub max_step: f64,
     pub min_step: f64,
@@ -78,6 +111,7 @@ pub struct TrackerOptions {
 impl Default for TrackerOptions {
     fn default() -> Self {
         TrackerOptions {
+            predictor: Predictor::Pade,
             initial_step: INITIAL_STEP,
             max_step: MAX_STEP,
             min_step: MIN_STEP,
@@ -225,13 +259,16 @@ pub(crate) enum Loop {
     Stopped(f64, PathStatus),
 }
 
-/// The predictor–corrector loop from `(ws.x, 0)` to `t = 1`.
+/// The predictor–corrector loop from `(ws.x, 0)` to `t = 1` with `predictor` (resolved for
+/// the system).
 pub(crate) fn step_loop<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
     opts: &TrackerOptions,
+    predictor: Predictor,
     counters: &mut Counters,
 ) -> Loop {
+    let exponent = 1.0 / predictor.error_order();
     let (mut t, mut h) = (0.0_f64, opts.initial_step);
     let (mut k1_ready, mut lu_ready) = (false, false);
     while t < 1.0 {
@@ -240,13 +277,26 @@ pub(crate) fn step_loop<S: System + ?Sized>(
         }
         h = h.min(opts.max_step).min(1.0 - t);
         let t_next = if h >= 1.0 - t { 1.0 } else { t + h };
-        let outcome = match rk4(hom, ws, t, t_next - t, k1_ready, lu_ready) {
+        let predicted = match predictor {
+            Predictor::Pade => {
+                let coefficients = if k1_ready {
+                    Ok(())
+                } else {
+                    taylor(hom, ws, t, lu_ready)
+                };
+                coefficients.map(|()| pade(ws, t_next - t))
+            }
+            Predictor::RungeKutta => rk4(hom, ws, t, t_next - t, k1_ready, lu_ready),
+        };
+        // The derivatives at `(x, t)` survive a rejected step (nothing there changed) unless
+        // computing them failed.
+        k1_ready = predicted.is_ok();
+        let outcome = match predicted {
             Ok(()) => correct(hom, ws, t_next, opts),
             Err(_) => Correction::Rejected {
                 first: f64::INFINITY,
             },
         };
-        k1_ready = true;
         match outcome {
             Correction::Converged { first } => {
                 counters.steps += 1;
@@ -254,7 +304,7 @@ pub(crate) fn step_loop<S: System + ?Sized>(
                 ws.x.copy_from_slice(&ws.xs);
                 (k1_ready, lu_ready) = (false, true);
                 let growth = if first > 0.0 {
-                    0.9 * (opts.predictor_error_target / first).powf(0.2)
+                    0.9 * (opts.predictor_error_target / first).powf(exponent)
                 } else {
                     2.0
                 };
@@ -267,7 +317,7 @@ pub(crate) fn step_loop<S: System + ?Sized>(
                 counters.rejected += 1;
                 lu_ready = false;
                 let shrink = if first.is_finite() && first > opts.max_predictor_error {
-                    0.9 * (opts.predictor_error_target / first).powf(0.2)
+                    0.9 * (opts.predictor_error_target / first).powf(exponent)
                 } else {
                     0.5
                 };
@@ -293,7 +343,8 @@ fn attempt<S: System + ?Sized>(
     if !endgame::start_is_regular(hom, ws, opts) {
         return (PathStatus::InvalidStart, 0.0);
     }
-    match step_loop(hom, ws, opts, counters) {
+    let predictor = opts.predictor.resolve(hom.sys, ws);
+    match step_loop(hom, ws, opts, predictor, counters) {
         Loop::Reached => (endgame::finish(hom, ws, opts), 1.0),
         Loop::Stopped(t, status) => (endgame::classify_stop(hom, ws, t, status, opts), t),
     }

@@ -1,6 +1,6 @@
 //! Per-thread scratch memory of the tracker: every buffer a path needs, allocated once.
 
-use super::{System, C64};
+use super::{Series, System, C64};
 
 /// Reusable buffers for tracking paths of one system (one per thread; see
 /// [`track_all`](super::track_all), which keeps one per rayon worker).
@@ -12,8 +12,13 @@ pub struct Workspace {
     pub(crate) x: Vec<C64>,
     /// Trial point (predictor stages, corrector iterate).
     pub(crate) xs: Vec<C64>,
-    /// Runge–Kutta stage derivatives `k₁..k₄`.
+    /// Runge–Kutta stage derivatives `k₁..k₄`, or the Taylor coefficients `x₁, x₂, x₃` of the
+    /// path at `x` (Padé predictor).
     pub(crate) k: [Vec<C64>; 4],
+    /// Series of the unknowns, the parameters and the values (Padé predictor).
+    pub(crate) xser: Vec<Series>,
+    pub(crate) pser: Vec<Series>,
+    pub(crate) fser: Vec<Series>,
     /// Residual `F(x; p)`, then the Newton update.
     pub(crate) f: Vec<C64>,
     /// Jacobian `∂F/∂x`, overwritten by its LU factors.
@@ -38,6 +43,9 @@ impl Workspace {
             x: vec![z; n],
             xs: vec![z; n],
             k: std::array::from_fn(|_| vec![z; n]),
+            xser: vec![Series::default(); n],
+            pser: vec![Series::default(); m],
+            fser: vec![Series::default(); n],
             f: vec![z; n],
             jac: vec![z; n * n],
             piv: vec![0; n],

@@ -279,3 +279,56 @@ fn a_tracked_true_solution_gives_the_nearby_truth() {
         }
     }
 }
+
+/// Diagnostic of the noisy accuracy (docs/evaluation.md §Noise sensitivity): the true solution
+/// of each noiseless scene tracked along one path to the noisy points (no other path, no
+/// candidate choice), and the `Δfg` of its endpoint; "lost" counts endpoints that are complex
+/// or not a physical camera (the real root met another and left the real locus).
+/// `cargo test --release -p solvers --lib -- --ignored --nocapture noise_sensitivity`
+#[test]
+#[ignore = "diagnostic: prints the noise sensitivity of the tracked true solution"]
+fn noise_sensitivity_of_the_true_solution() {
+    use crate::homotopy::track;
+    let norm = Normalisation::new(&KnownIntrinsics::default(), &frame()).unwrap();
+    let solver: Solver<_, 5> = bare(
+        crate::generated::fguv0::DepthEquations,
+        "fguv0",
+        Prior::Fguv0,
+    );
+    for sigma in [0.5, 1.0, 2.0] {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let mut errs = Vec::new();
+        for _ in 0..200 {
+            let cfg = SceneConfig {
+                noise_sigma: sigma,
+                ..SceneConfig::paper("fguv0").unwrap()
+            };
+            let sc: Scene<5> = scene::sample(&cfg, &mut rng).unwrap();
+            let x: Vec<C64> = true_unknowns(&sc, Prior::Fguv0, &norm)
+                .iter()
+                .map(|&r| C64::new(r, 0.0))
+                .collect();
+            let path = ParameterPath::segment(target(&norm, &sc.clean), target(&norm, &sc.points));
+            let end = track(
+                &crate::generated::fguv0::DepthEquations,
+                &x,
+                &path,
+                &Default::default(),
+            )
+            .unwrap();
+            let e = real_part(&end)
+                .and_then(|x| solver.physical(&x, &norm, &sc.points))
+                .map(|s| crate::metrics::delta_fg(&s.intrinsics, &sc.intrinsics))
+                .unwrap_or(f64::INFINITY);
+            errs.push(e);
+        }
+        errs.sort_by(f64::total_cmp);
+        eprintln!(
+            "σ = {sigma}: Δfg quartiles {:.3} {:.3} {:.3}, lost {}",
+            errs[50],
+            errs[100],
+            errs[150],
+            errs.iter().filter(|e| !e.is_finite()).count()
+        );
+    }
+}
