@@ -332,3 +332,78 @@ fn noise_sensitivity_of_the_true_solution() {
         );
     }
 }
+
+/// SM §11.4 reports that the least singular value of the Jacobian at synthetic solutions never
+/// falls below 1e-4. On our scenes it often does (docs/evaluation.md §Conditioning; the quantiles
+/// are printed), and this test pins down why for fguv0: it drops `d12_45, d13_45`, so points 4
+/// and 5 are each placed by their distances to points 1, 2, 3 (trilateration), which is singular
+/// when the point lies in the plane of the three. The worst-conditioned tenth of the scenes has
+/// such a point at less than half the median distance of the others from that plane.
+/// `cargo test --release -p solvers --lib -- --nocapture well_conditioned` prints the figures.
+#[test]
+fn ill_conditioned_fguv0_scenes_have_a_point_near_the_trilateration_plane() {
+    use crate::generated::{ffuv0, fguv0, fguvs};
+    least_singular_values::<_, 5>(ffuv0::DepthEquations, Prior::Ffuv0, "ffuv0");
+    least_singular_values::<_, 6>(fguvs::DepthEquations, Prior::Fguvs, "fguvs");
+    for (layout, mut scenes) in
+        least_singular_values::<_, 5>(fguv0::DepthEquations, Prior::Fguv0, "fguv0")
+    {
+        scenes.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let tenth = scenes.len() / 10;
+        let median = |v: &[(f64, f64)]| {
+            let mut d: Vec<f64> = v.iter().map(|s| s.1).collect();
+            d.sort_by(f64::total_cmp);
+            d[d.len() / 2]
+        };
+        let (worst, rest) = (median(&scenes[..tenth]), median(&scenes[tenth..]));
+        eprintln!("fguv0 {layout:?}: plane distance, worst tenth {worst:.3}, others {rest:.3}");
+        assert!(worst < 0.5 * rest, "{layout:?}: {worst} vs {rest}");
+    }
+}
+
+/// For 100 general and 100 Kruppa-degenerate noiseless scenes: the least singular value of
+/// `∂F/∂x` at the true solution (the solver's conditioned coordinates, `λ₁₁ = 1`) and the
+/// distance of the nearer of points 4, 5 from the plane of points 1, 2, 3 (world units).
+fn least_singular_values<S: System, const N: usize>(
+    system: S,
+    prior: Prior,
+    name: &str,
+) -> Vec<(scene::Layout, Vec<(f64, f64)>)> {
+    let norm = Normalisation::new(&KnownIntrinsics::default(), &frame()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let n = system.nvars();
+    let (mut f, mut jac) = (vec![C64::new(0.0, 0.0); n], vec![C64::new(0.0, 0.0); n * n]);
+    let mut out = Vec::new();
+    for layout in [scene::Layout::General, scene::Layout::KruppaDegenerate] {
+        let cfg = SceneConfig {
+            layout,
+            ..SceneConfig::paper(name).unwrap()
+        };
+        let mut scenes = Vec::new();
+        for _ in 0..100 {
+            let sc: Scene<N> = scene::sample(&cfg, &mut rng).unwrap();
+            let x: Vec<C64> = true_unknowns(&sc, prior, &norm)
+                .iter()
+                .map(|&r| C64::new(r, 0.0))
+                .collect();
+            system.evaluate(&x, &target(&norm, &sc.points), &mut f, &mut jac);
+            let j = nalgebra::DMatrix::from_row_iterator(n, n, jac.iter().map(|z| z.re));
+            let w = &sc.world;
+            let normal = (w[1] - w[0]).cross(&(w[2] - w[0])).normalize();
+            let plane = |q: usize| normal.dot(&(w[q] - w[0])).abs();
+            scenes.push((j.singular_values().min(), plane(3).min(plane(4))));
+        }
+        let mut sv: Vec<f64> = scenes.iter().map(|s| s.0).collect();
+        sv.sort_by(f64::total_cmp);
+        eprintln!(
+            "{name} {layout:?}: least singular value min {:.1e}, 10 % {:.1e}, median {:.1e}, \
+             below 1e-4 in {} of 100",
+            sv[0],
+            sv[10],
+            sv[50],
+            sv.iter().filter(|&&v| v < 1e-4).count()
+        );
+        out.push((layout, scenes));
+    }
+    out
+}
