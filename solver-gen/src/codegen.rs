@@ -214,7 +214,7 @@ fn check_module_name(name: &str) -> Result<(), Error> {
 }
 
 fn header(s: &mut String, form: &Formulation, name: &str, cmd: &str) {
-    let dropped = dropped_names(form);
+    let dropped = form.dropped_names();
     let list = |items: Vec<String>| items.join(", ");
     let kept: Vec<String> = form.kept().iter().map(|k| k.to_string()).collect();
     let quoted: Vec<String> = dropped.iter().map(|d| format!("\"{d}\"")).collect();
@@ -327,23 +327,6 @@ fn reslice(s: &mut String, prog: &Program, outputs: &[&str]) {
     for (name, rhs) in slices {
         writeln!(s, "        let {name} = {rhs};").expect("writing to a String cannot fail");
     }
-}
-
-/// The dropped equations of `form`, in SM notation and index order.
-fn dropped_names(form: &Formulation) -> Vec<String> {
-    let all = Formulation::new(
-        form.prior(),
-        form.views(),
-        form.parametrization(),
-        (0..form.total_equations()).collect(),
-    )
-    .expect("the full system of a valid formulation exists");
-    all.equations()
-        .iter()
-        .zip(0..)
-        .filter(|(_, i)| !form.kept().contains(i))
-        .map(|(e, _)| e.to_string())
-        .collect()
 }
 
 /// A polynomial in the non-constant intrinsic operands, the prior's constants substituted:

@@ -68,6 +68,40 @@ pub fn enumerate(prior: Prior, views: usize) -> Result<Enumeration, Error> {
     run(prior, views, &[Parametrization::K, Parametrization::Omega])
 }
 
+/// The canonical form of the square relaxation keeping `kept` (formulation.md §1 order): the
+/// lexicographically smallest sorted kept list in its orbit under the group of SM §10, i.e.
+/// [`Class::representative_kept`] of its class when it is minimal. Two relaxations are
+/// isomorphic exactly when their canonical forms are equal.
+pub fn canonical_kept(prior: Prior, views: usize, kept: &[usize]) -> Result<Vec<usize>, Error> {
+    let space = Space::new(prior, views)?;
+    let mut sorted = kept.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if let Some(&bad) = sorted.iter().find(|&&e| e >= space.equations) {
+        return Err(Error::InvalidEquation {
+            name: format!("#{bad}"),
+            reason: format!("there are only {} equations", space.equations),
+        });
+    }
+    if sorted.len() + space.dropped != space.equations || sorted.len() != kept.len() {
+        return Err(Error::NotSquare {
+            kept: kept.len(),
+            unknowns: space.equations - space.dropped,
+        });
+    }
+    let all = u64::MAX >> (64 - space.equations);
+    let mask = sorted.iter().fold(all, |m, &e| m & !(1 << e));
+    let group = Group::new(space.points, views);
+    let mut best = mask;
+    for g in 0..group.order() {
+        let image = group.act(g, mask);
+        if kept_lex_less(image, best) {
+            best = image;
+        }
+    }
+    Ok(space.kept(best))
+}
+
 /// A (dropped-equation mask, size) orbit of square subsystems.
 struct Orbit {
     /// The canonical representative's dropped equations.

@@ -279,6 +279,23 @@ impl Formulation {
     pub fn kept(&self) -> &[usize] {
         &self.kept
     }
+    /// The equations of the full system that this one drops, in SM notation (`d12_45`) and
+    /// index order.
+    pub fn dropped_names(&self) -> Vec<String> {
+        let all = Formulation::new(
+            self.prior,
+            self.views,
+            self.param,
+            (0..self.total_equations()).collect(),
+        )
+        .expect("the full system of a valid formulation exists");
+        all.equations
+            .iter()
+            .zip(0..)
+            .filter(|(_, i)| !self.kept.contains(i))
+            .map(|(e, _)| e.to_string())
+            .collect()
+    }
     /// The kept equations, in the order of their rows.
     pub fn equations(&self) -> &[Equation] {
         &self.equations

@@ -92,6 +92,77 @@ fn orbit_method_agrees_with_pairwise_vf2() {
 }
 
 #[test]
+fn canonical_forms_name_the_class() {
+    use crate::codegen::PRACTICAL_SOLVERS;
+    // A representative is its own canonical form; every image of it under the group has it too.
+    for (name, views) in [("fguv0", 3), ("fgu00", 3), ("fg000", 2)] {
+        let p = prior(name);
+        let space = Space::new(p, views).unwrap();
+        let group = Group::new(space.points, views);
+        for c in classes(p, views, Parametrization::Omega).unwrap() {
+            assert_eq!(
+                canonical_kept(p, views, &c.representative_kept).unwrap(),
+                c.representative_kept
+            );
+            let mask = (0..space.equations)
+                .filter(|e| !c.representative_kept.contains(e))
+                .fold(0u64, |m, e| m | 1 << e);
+            for g in (0..group.order()).step_by(7) {
+                let image = space.kept(group.act(g, mask));
+                assert_eq!(
+                    canonical_kept(p, views, &image).unwrap(),
+                    c.representative_kept
+                );
+            }
+        }
+    }
+    // Every practical solver's relaxation is minimal. The SM's fguv0 one (drop d12_45, d13_45)
+    // is canonical; ffuv0's (drop d12_45, d13_45, d12_35) and fguvs's are not: ffuv0's is the
+    // τ-image of the canonical drop d12_45, d13_45, d13_35.
+    for spec in PRACTICAL_SOLVERS {
+        let form = spec.formulation().unwrap();
+        let canonical = canonical_kept(form.prior(), 3, form.kept()).unwrap();
+        let reps: Vec<Vec<usize>> = classes(form.prior(), 3, Parametrization::Omega)
+            .unwrap()
+            .into_iter()
+            .map(|c| c.representative_kept)
+            .collect();
+        assert!(reps.contains(&canonical), "{}", spec.name);
+        assert_eq!(
+            canonical == form.kept(),
+            spec.name == "fguv0",
+            "{}",
+            spec.name
+        );
+    }
+    let ffuv0: Vec<usize> = (0..20).filter(|e| ![9, 18, 19].contains(e)).collect();
+    let sm: Vec<usize> = (0..20).filter(|e| ![8, 9, 19].contains(e)).collect();
+    assert_eq!(canonical_kept(prior("ffuv0"), 3, &sm).unwrap(), ffuv0);
+}
+
+#[test]
+fn canonical_form_rejects_non_square_and_out_of_range_lists() {
+    let fguv0 = prior("fguv0");
+    assert!(matches!(
+        canonical_kept(fguv0, 3, &[0, 1, 2]),
+        Err(Error::NotSquare {
+            kept: 3,
+            unknowns: 18
+        })
+    ));
+    let mut kept: Vec<usize> = (0..17).collect();
+    kept.push(20);
+    assert!(matches!(
+        canonical_kept(fguv0, 3, &kept),
+        Err(Error::InvalidEquation { .. })
+    ));
+    assert!(matches!(
+        canonical_kept(fguv0, 2, &kept),
+        Err(Error::NoMinimalProblem { .. })
+    ));
+}
+
+#[test]
 fn rows_without_points_are_errors() {
     assert!(matches!(
         enumerate(prior("fguv0"), 2),

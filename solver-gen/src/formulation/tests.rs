@@ -180,4 +180,13 @@ fn equation_names_round_trip_in_sm_notation() {
     assert!(relaxed.is_square());
     assert_eq!(relaxed.kept().len(), 18);
     assert!(!relaxed.kept().contains(&9) && !relaxed.kept().contains(&19));
+    assert!(form.dropped_names().is_empty());
+    let ffuv0 = Formulation::dropping(
+        "ffuv0".parse().unwrap(),
+        3,
+        Parametrization::Omega,
+        &["d13_45", "d12_45", "d12_35"],
+    )
+    .unwrap();
+    assert_eq!(ffuv0.dropped_names(), ["d12_35", "d12_45", "d13_45"]);
 }
