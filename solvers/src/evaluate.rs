@@ -414,8 +414,8 @@ fn failure_rate(rows: &[Row], solver: &str, sigma: f64) -> f64 {
     failed as f64 / n.max(1) as f64
 }
 
-/// Median by linear interpolation (`NaN` for no data).
-fn median(values: &mut [f64]) -> f64 {
+/// Median by linear interpolation (`NaN` for no data; sorts `values`).
+pub fn median(values: &mut [f64]) -> f64 {
     plot::quantile(values, 0.5)
 }
 

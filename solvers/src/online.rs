@@ -28,6 +28,7 @@ use crate::pose::{poses, Pose};
 use crate::ransac::MinimalSolver;
 use crate::start_data::StartData;
 use nalgebra::{Matrix3, Point2};
+use std::borrow::Cow;
 use std::sync::Arc;
 
 mod embedded {
@@ -63,6 +64,9 @@ pub enum SolveError {
     StartData { solver: String, message: String },
     #[error("view {view}, point {point}: coordinate is not finite")]
     NonFinite { view: usize, point: usize },
+    /// A system whose sizes are not those of the solver's prior and point count.
+    #[error("solver {solver}: {message}")]
+    Shape { solver: String, message: String },
     #[error("solver {solver} needs {expected} tracks, got {found}")]
     SampleSize {
         solver: String,
@@ -188,19 +192,35 @@ impl std::fmt::Debug for Start {
 impl Start {
     /// Checks that `data` belongs to `system` (sizes, name) and converts it.
     fn new<S: System>(data: &StartData, system: &S, name: &str) -> Result<Start, SolveError> {
+        if data.name != name {
+            return Err(SolveError::StartData {
+                solver: name.to_string(),
+                message: format!("the file is for solver {}", data.name),
+            });
+        }
+        Start::sized(data, system, name)
+    }
+
+    /// Checks that the sizes of `data` are those of `system` and converts it (`name` only
+    /// labels the error).
+    fn sized<S: System>(data: &StartData, system: &S, name: &str) -> Result<Start, SolveError> {
         let bad = |message: String| SolveError::StartData {
             solver: name.to_string(),
             message,
         };
-        if data.name != name {
-            return Err(bad(format!("the file is for solver {}", data.name)));
-        }
         if data.start_parameters.len() != system.nparams() || data.kept.len() != system.nvars() {
             return Err(bad(format!(
                 "{} parameters and {} unknowns, the generated system has {} and {}",
                 data.start_parameters.len(),
                 data.kept.len(),
                 system.nparams(),
+                system.nvars()
+            )));
+        }
+        if let Some(s) = data.solutions.iter().find(|s| s.len() != system.nvars()) {
+            return Err(bad(format!(
+                "a start solution has {} entries, the system has {} unknowns",
+                s.len(),
                 system.nvars()
             )));
         }
@@ -229,7 +249,7 @@ impl Start {
 #[derive(Clone, Debug)]
 pub struct Solver<S: System, const N: usize> {
     system: S,
-    name: &'static str,
+    name: Cow<'static, str>,
     prior: Prior,
     start: Arc<Start>,
     frame: Option<ImageFrame>,
@@ -245,11 +265,71 @@ impl<S: System, const N: usize> Solver<S, N> {
         debug_assert_eq!(system.nparams(), 6 * N);
         Solver {
             system,
-            name,
+            name: Cow::Borrowed(name),
             prior,
             start,
             frame: None,
         }
+    }
+
+    /// A solver for any square relaxation of `prior` in three views with `N` points (ω
+    /// parametrization, formulation.md §1 unknown and parameter layout), tracking the start
+    /// data `data` on `system`, e.g. one of several tied relaxations compared on the same
+    /// scenes (SM §11.1, `cargo xtask select`). `name` labels the solver (its rows in
+    /// `evaluate::evaluate`); unlike [`Self::with_start_data`] it need not be `data.name`.
+    ///
+    /// Rejects a system whose sizes are not those of `prior` with `N` points (`6N` parameters,
+    /// `free + 3N − 1` unknowns) and start data of another prior, view or point count,
+    /// parametrization, or with other sizes than `system`.
+    pub fn from_start_data(
+        system: S,
+        name: impl Into<Cow<'static, str>>,
+        prior: Prior,
+        data: &StartData,
+    ) -> Result<Self, SolveError> {
+        let name = name.into();
+        let shape = |message: String| SolveError::Shape {
+            solver: name.to_string(),
+            message,
+        };
+        let unknowns = prior.free() + 3 * N - 1;
+        if system.nparams() != 6 * N || system.nvars() != unknowns {
+            return Err(shape(format!(
+                "the system has {} parameters and {} unknowns; prior {} with {N} points in 3 \
+                 views needs {} and {unknowns}",
+                system.nparams(),
+                system.nvars(),
+                prior.name(),
+                6 * N
+            )));
+        }
+        let found = (
+            data.prior.as_str(),
+            data.views,
+            data.points,
+            data.parametrization.as_str(),
+        );
+        if found != (prior.name(), 3, N, "omega") {
+            return Err(SolveError::StartData {
+                solver: name.to_string(),
+                message: format!(
+                    "the data are for prior {} with M = {}, N = {} ({}), not {} with M = 3, N = {N} (omega)",
+                    found.0,
+                    found.1,
+                    found.2,
+                    found.3,
+                    prior.name()
+                ),
+            });
+        }
+        let start = Arc::new(Start::sized(data, &system, &name)?);
+        Ok(Solver {
+            system,
+            name,
+            prior,
+            start,
+            frame: None,
+        })
     }
 
     /// The same solver with start data read at run time (e.g. a fresh `cargo xtask generate`).
@@ -258,7 +338,7 @@ impl<S: System, const N: usize> Solver<S, N> {
         S: Clone,
     {
         Ok(Solver {
-            start: Arc::new(Start::new(data, &self.system, self.name)?),
+            start: Arc::new(Start::new(data, &self.system, &self.name)?),
             ..self.clone()
         })
     }
@@ -421,7 +501,7 @@ fn depths<const N: usize>(lambda: &[f64]) -> [[f64; N]; 3] {
 
 impl<S: System + Clone, const N: usize> MinimalSolver for Solver<S, N> {
     fn name(&self) -> &str {
-        self.name
+        &self.name
     }
 
     fn sample_size(&self) -> usize {

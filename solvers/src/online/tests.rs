@@ -332,3 +332,126 @@ fn noise_sensitivity_of_the_true_solution() {
         );
     }
 }
+
+/// Start data (file format) whose one start solution is the truth of `a` at its conditioned
+/// points.
+fn one_solution_data(a: &Scene<5>, norm: &Normalisation) -> StartData {
+    let pairs = |v: &[C64]| v.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
+    let x: Vec<C64> = true_unknowns(a, Prior::Fguv0, norm)
+        .iter()
+        .map(|&r| C64::new(r, 0.0))
+        .collect();
+    StartData {
+        schema_version: crate::start_data::SCHEMA_VERSION,
+        generator_version: "test".into(),
+        name: "fguv0".into(),
+        prior: "fguv0".into(),
+        views: 3,
+        points: 5,
+        parametrization: "omega".into(),
+        kept: crate::generated::fguv0::KEPT.to_vec(),
+        dropped: vec!["d12_45".into(), "d13_45".into()],
+        seed: 0,
+        start_parameters: pairs(&target(norm, &a.points)),
+        solutions: vec![pairs(&x)],
+        solution_count: 1,
+        trace_residual: f64::NAN,
+    }
+}
+
+#[test]
+fn from_start_data_rejects_mismatched_sizes() {
+    use crate::generated::{fguv0::DepthEquations, fguvs};
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let norm = Normalisation::new(&KnownIntrinsics::default(), &frame()).unwrap();
+    let a: Scene<5> = scene::sample(&SceneConfig::paper("fguv0").unwrap(), &mut rng).unwrap();
+    let data = one_solution_data(&a, &norm);
+    let build =
+        |d: &StartData| Solver::<_, 5>::from_start_data(DepthEquations, "x", Prior::Fguv0, d);
+    // A consistent file builds, whatever its own name; the label is the solver's name.
+    let ok = build(&StartData {
+        name: "another".into(),
+        ..data.clone()
+    })
+    .unwrap();
+    assert_eq!((ok.paths(), MinimalSolver::name(&ok)), (1, "x"));
+    // The system does not fit the prior or N.
+    fn shape<T>(r: Result<T, SolveError>) -> bool {
+        matches!(r.err(), Some(SolveError::Shape { .. }))
+    }
+    assert!(shape(Solver::<_, 5>::from_start_data(
+        DepthEquations,
+        "x",
+        Prior::Ffuv0,
+        &data
+    )));
+    assert!(shape(Solver::<_, 6>::from_start_data(
+        DepthEquations,
+        "x",
+        Prior::Fguv0,
+        &data
+    )));
+    assert!(shape(Solver::<_, 5>::from_start_data(
+        fguvs::DepthEquations,
+        "x",
+        Prior::Fguvs,
+        &data
+    )));
+    // The data are for another problem, or their sizes are not the system's.
+    let bad_data = |d: StartData| matches!(build(&d).err(), Some(SolveError::StartData { .. }));
+    assert!(bad_data(StartData {
+        prior: "ffuv0".into(),
+        ..data.clone()
+    }));
+    assert!(bad_data(StartData {
+        points: 6,
+        ..data.clone()
+    }));
+    assert!(bad_data(StartData {
+        parametrization: "K".into(),
+        ..data.clone()
+    }));
+    assert!(bad_data(StartData {
+        kept: data.kept[1..].to_vec(),
+        ..data.clone()
+    }));
+    assert!(bad_data(StartData {
+        start_parameters: data.start_parameters[1..].to_vec(),
+        ..data.clone()
+    }));
+    let mut short = data.clone();
+    short.solutions[0].pop();
+    assert!(bad_data(short));
+}
+
+/// [`Solver::from_start_data`] tracks the data it was given: one start solution, the truth of
+/// scene `a`, ends at the truth of a nearby scene `b`.
+#[test]
+fn from_start_data_tracks_the_given_start() {
+    use crate::generated::fguv0::DepthEquations;
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    let norm = Normalisation::new(&KnownIntrinsics::default(), &frame()).unwrap();
+    let a: Scene<5> = scene::sample(&SceneConfig::paper("fguv0").unwrap(), &mut rng).unwrap();
+    let world = a.world.map(|x| x * 1.01);
+    let b: [[Point2<f64>; 5]; 3] = std::array::from_fn(|i| {
+        world.map(|x| {
+            let [u, v] = a.poses[i].project(&a.k, &x).unwrap();
+            Point2::new(u, v)
+        })
+    });
+    let solver = Solver::<_, 5>::from_start_data(
+        DepthEquations,
+        "x",
+        Prior::Fguv0,
+        &one_solution_data(&a, &norm),
+    )
+    .unwrap();
+    let opts = SolveOptions {
+        frame: Some(frame()),
+        ..SolveOptions::default()
+    };
+    let report = solver.solve_with(&b, &opts).unwrap();
+    assert_eq!((report.paths, report.solutions.len()), (1, 1));
+    let k = report.solutions[0].k;
+    assert!((k - a.k).norm() < 1e-8 * a.k.norm(), "{k} vs {}", a.k);
+}
