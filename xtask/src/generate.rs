@@ -9,6 +9,7 @@ use solver_gen::monodromy::MonodromyOptions;
 use solver_gen::trace_test::{extend_formulation, solve_formulation_with, start_data};
 use solvers::generated;
 use solvers::homotopy::System;
+use solvers::start_data::StartData;
 use std::path::{Path, PathBuf};
 
 /// The compiled generated evaluator of `form`, if this binary holds one for exactly this
@@ -68,6 +69,44 @@ pub fn solve(
     solve_formulation_with(form, evaluator(form), opts, certify).map_err(|e| e.to_string())
 }
 
+/// Start data of `form` by monodromy ([`solve`], seed `opts.seed`; `dropped` in SM notation,
+/// recorded in the file). With `trace`, certified complete by the trace test or refused
+/// (docs/homotopy.md §Trace test); without, the count is monodromy's stagnation count and the
+/// data record `trace_residual: NaN`. The data are named after the prior; callers rename them.
+pub fn monodromy_start_data(
+    form: &Formulation,
+    dropped: &[String],
+    opts: &MonodromyOptions,
+    trace: bool,
+) -> Result<StartData, String> {
+    let (result, report) = solve(form, opts, trace)?;
+    if let Some(report) = report.as_ref().filter(|t| !t.certifies()) {
+        return Err(format!(
+            "{} solutions not certified complete (trace residual {:e}); try another --seed",
+            result.solutions.len(),
+            report.residual
+        ));
+    }
+    Ok(start_data(
+        form,
+        dropped,
+        opts.seed,
+        &result,
+        report.as_ref(),
+    ))
+}
+
+/// Writes start data to `path` atomically (temporary file, then rename: an interrupted run
+/// leaves the old file or none), creating its directory.
+pub fn save_start_data(data: &StartData, path: &Path) -> Result<(), String> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    data.save(path)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
 /// Arguments of `cargo xtask generate`.
 #[derive(Args, Debug)]
 pub struct GenerateArgs {
@@ -97,7 +136,7 @@ pub struct GenerateArgs {
 }
 
 /// The workspace root (this crate lives in `<root>/xtask`).
-fn root() -> PathBuf {
+pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
@@ -169,25 +208,14 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
             seed: args.seed,
             ..Default::default()
         };
-        let (result, trace) = solve(&form, &opts, args.trace)?;
-        if let Some(trace) = trace.as_ref().filter(|t| !t.certifies()) {
-            return Err(format!(
-                "{name}: {} solutions not certified complete (trace residual {:e}); try another --seed",
-                result.solutions.len(),
-                trace.residual
-            ));
-        }
-        let mut data = start_data(&form, &dropped, args.seed, &result, trace.as_ref());
+        let mut data = monodromy_start_data(&form, &dropped, &opts, args.trace)
+            .map_err(|e| format!("{name}: {e}"))?;
         data.name = name.clone();
-        let dir = root().join("start-data");
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        let path = dir.join(format!("{name}.ron"));
-        data.save(&path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let path = root().join("start-data").join(format!("{name}.ron"));
+        save_start_data(&data, &path)?;
         println!(
             "{name}: {} solutions, trace residual {:e}, wrote {}",
-            result.solutions.len(),
+            data.solution_count,
             data.trace_residual,
             path.display()
         );

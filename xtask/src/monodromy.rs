@@ -127,9 +127,8 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
     };
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save {
-        start_data(&form, &dropped, seed, &result, trace.as_ref())
-            .save(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let data = start_data(&form, &dropped, seed, &result, trace.as_ref());
+        crate::generate::save_start_data(&data, path)?;
     }
     let residual = trace.as_ref().map(|t| t.residual);
     if args.json {
