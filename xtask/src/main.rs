@@ -7,6 +7,7 @@ mod evaluate;
 mod generate;
 mod kruppa;
 mod monodromy;
+mod select;
 mod tables;
 
 use clap::{Parser, Subcommand};
@@ -15,7 +16,7 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     name = "xtask",
-    about = "Offline jobs of autocal: tables, draw, monodromy, generate, generate-kruppa, evaluate"
+    about = "Offline jobs of autocal: tables, draw, monodromy, generate, generate-kruppa, evaluate, select"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -36,6 +37,8 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// Start data of the Kruppa relaxation by monodromy (start-data/kruppa.ron).
     GenerateKruppa(kruppa::KruppaArgs),
+    /// The choice among tied minimal relaxations by mean reprojection error (SM §11.1).
+    Select(select::Args),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Evaluate(args) => evaluate::run(args).map_err(|e| e.to_string()),
         Command::Generate(args) => generate::run(&args),
         Command::GenerateKruppa(args) => kruppa::run(&args),
+        Command::Select(args) => select::run(&args).map_err(|e| e.to_string()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
