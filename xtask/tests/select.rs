@@ -16,7 +16,7 @@ fn select(args: &[&str]) -> (Option<i32>, String) {
 }
 
 #[test]
-fn unservable_requests_are_one_error_line() {
+fn select_refuses_unservable_requests_with_one_error_line() {
     for (args, says) in [
         (&["--prior", "fgxv0"][..], "invalid prior `fgxv0`"),
         (
