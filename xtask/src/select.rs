@@ -397,11 +397,14 @@ pub fn run_monodromy(
 /// relaxation when there is one ([`compiled_evaluator`]), else the interpreted formulation.
 #[derive(Clone)]
 pub enum Evaluator {
+    /// A module of `solvers::generated` (straight-line code).
     Compiled(&'static dyn System),
+    /// `solver_gen`'s formulation, evaluated generically.
     Interpreted(Box<Formulation>),
 }
 
 impl Evaluator {
+    /// The fastest evaluator of `form`.
     pub fn of(form: Formulation) -> Self {
         match compiled_evaluator(&form) {
             Some(sys) => Evaluator::Compiled(sys),
@@ -472,7 +475,13 @@ pub struct ClassSummary {
     pub start_data: PathBuf,
     /// Solutions in the start data (paths per solve; below `count` when monodromy missed some).
     pub start_solutions: usize,
-    /// Mean and median `Re` (px) of the chosen candidates (scenes with one).
+    pub stats: Statistics,
+}
+
+/// What the evaluation says about one solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Statistics {
+    /// Mean and median `Re` (px) of the chosen candidates; NaN without any.
     pub mean_re: f64,
     pub median_re: f64,
     pub median_delta_fg: f64,
@@ -482,7 +491,7 @@ pub struct ClassSummary {
 
 /// `Re` and `Δfg` statistics of the rows of solver `label` (module doc of `solvers::evaluate`:
 /// the chosen candidate of each scene; scenes without one are only counted as failures).
-pub fn statistics(rows: &[Row], label: &str) -> (f64, f64, f64, usize, usize) {
+pub fn statistics(rows: &[Row], label: &str) -> Statistics {
     let mine: Vec<&Row> = rows.iter().filter(|r| r.solver == label).collect();
     let mut re: Vec<f64> = mine
         .iter()
@@ -492,15 +501,13 @@ pub fn statistics(rows: &[Row], label: &str) -> (f64, f64, f64, usize, usize) {
         .iter()
         .filter_map(|r| r.metrics.map(|m| m.delta_fg))
         .collect();
-    let mean = re.iter().sum::<f64>() / re.len() as f64;
-    let failures = mine.iter().filter(|r| r.failed).count();
-    (
-        mean,
-        evaluate::median(&mut re),
-        evaluate::median(&mut fg),
-        failures,
-        mine.len(),
-    )
+    Statistics {
+        mean_re: re.iter().sum::<f64>() / re.len() as f64,
+        median_re: evaluate::median(&mut re),
+        median_delta_fg: evaluate::median(&mut fg),
+        failures: mine.iter().filter(|r| r.failed).count(),
+        scenes: mine.len(),
+    }
 }
 
 /// The SM §11.1 choice: the position of the least mean `Re`. Means that are not finite (a
@@ -578,11 +585,11 @@ impl Report {
                     "count_source": c.source.to_string(),
                     "start_data": c.start_data.display().to_string(),
                     "start_solutions": c.start_solutions,
-                    "mean_re": c.mean_re,
-                    "median_re": c.median_re,
-                    "median_delta_fg": c.median_delta_fg,
-                    "failures": c.failures,
-                    "scenes": c.scenes,
+                    "mean_re": c.stats.mean_re,
+                    "median_re": c.stats.median_re,
+                    "median_delta_fg": c.stats.median_delta_fg,
+                    "failures": c.stats.failures,
+                    "scenes": c.stats.scenes,
                     "relative_difference": rel,
                 })
             })
@@ -627,11 +634,11 @@ impl Report {
                 c.count,
                 c.source,
                 c.start_solutions,
-                c.mean_re,
-                c.median_re,
-                c.median_delta_fg,
-                c.failures,
-                c.scenes,
+                c.stats.mean_re,
+                c.stats.median_re,
+                c.stats.median_delta_fg,
+                c.stats.failures,
+                c.stats.scenes,
                 100.0 * rel
             );
         }
@@ -688,7 +695,7 @@ pub fn tied_start_data(
         let count = match count_of(problem, class, &paths.results, published, start.as_ref())? {
             Some(c) => c,
             None => {
-                eprintln!("class {}/{n}: no count, running monodromy", class.index + 1);
+                eprintln!("class {} of {n}: no count, running monodromy", class.index);
                 let s = run_monodromy(problem, class, &paths.dir, opts)?;
                 let c = (
                     s.data.solution_count as u64,
@@ -715,8 +722,7 @@ pub fn tied_start_data(
             None => {
                 let path = dir_file(problem, class, &paths.dir)?;
                 eprintln!(
-                    "class {}/{n}: no start data, running monodromy (saved to {})",
-                    i + 1,
+                    "class {i} of {n}: no start data, running monodromy (saved to {})",
                     path.display()
                 );
                 run_monodromy(problem, class, &paths.dir, opts)?
@@ -741,7 +747,6 @@ pub fn evaluate_tied(problem: &Problem, tie: Tie, opts: &Options) -> Result<Repo
     let rows = evaluate::evaluate(&solvers, opts)?;
     let mut classes = Vec::with_capacity(tied.len());
     for ((i, s), label) in tied.iter().zip(&labels) {
-        let (mean_re, median_re, median_delta_fg, failures, scenes) = statistics(&rows, label);
         classes.push(ClassSummary {
             class: *i,
             dropped: problem.formulation(&s.data.kept)?.dropped_names().join(","),
@@ -749,14 +754,10 @@ pub fn evaluate_tied(problem: &Problem, tie: Tie, opts: &Options) -> Result<Repo
             source: counts[*i].1.clone(),
             start_data: s.path.clone(),
             start_solutions: s.data.solution_count,
-            mean_re,
-            median_re,
-            median_delta_fg,
-            failures,
-            scenes,
+            stats: statistics(&rows, label),
         });
     }
-    let means: Vec<f64> = classes.iter().map(|c| c.mean_re).collect();
+    let means: Vec<f64> = classes.iter().map(|c| c.stats.mean_re).collect();
     let chosen = choose(&means).ok_or(SelectError::NoCandidate {
         scenes: opts.scenes,
     })?;

@@ -96,14 +96,14 @@ fn statistics_cover_the_chosen_candidates_of_one_solver() {
         row("a", 3, Some(8.0), 0.9),
         row("b", 0, Some(100.0), 0.0),
     ];
-    let (mean, median, median_fg, failures, scenes) = statistics(&rows, "a");
+    let a = statistics(&rows, "a");
     // Scene 2 has no candidate: out of the means and medians, in the failures; scene 3's
     // candidate is a failure (Δfg > 0.5) but is what the user got, so its Re counts.
-    assert_eq!((mean, median, median_fg), (4.0, 3.0, 0.3));
-    assert_eq!((failures, scenes), (2, 4));
-    let (mean, _, _, failures, scenes) = statistics(&rows, "c");
-    assert!(mean.is_nan());
-    assert_eq!((failures, scenes), (0, 0));
+    assert_eq!((a.mean_re, a.median_re, a.median_delta_fg), (4.0, 3.0, 0.3));
+    assert_eq!((a.failures, a.scenes), (2, 4));
+    let c = statistics(&rows, "c");
+    assert!(c.mean_re.is_nan() && c.median_re.is_nan());
+    assert_eq!((c.failures, c.scenes), (0, 0));
 }
 
 #[test]
@@ -393,11 +393,13 @@ fn summary(class: usize, dropped: &str, mean_re: f64) -> ClassSummary {
         source: CountSource::Published,
         start_data: PathBuf::from(format!("{dropped}.ron")),
         start_solutions: 2313,
-        mean_re,
-        median_re: mean_re,
-        median_delta_fg: 0.1,
-        failures: 1,
-        scenes: 20,
+        stats: Statistics {
+            mean_re,
+            median_re: mean_re,
+            median_delta_fg: 0.1,
+            failures: 1,
+            scenes: 20,
+        },
     }
 }
 
