@@ -27,7 +27,7 @@ use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::MonodromyOptions;
 use solver_gen::prior::Prior;
 use solvers::evaluate::{self, Intrinsics, Options, Row};
-use solvers::homotopy::{System, C64};
+use solvers::homotopy::{Series, System, C64};
 use solvers::online::{SolveError, Solver};
 use solvers::scene::Layout;
 use solvers::start_data::StartData;
@@ -435,6 +435,10 @@ impl System for Evaluator {
     }
     fn evaluate_dp(&self, x: &[C64], p: &[C64], dp: &[C64], out: &mut [C64]) {
         self.system().evaluate_dp(x, p, dp, out)
+    }
+    /// Forwarded, so that both evaluators keep the Padé predictor (docs/homotopy.md §Predictor).
+    fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
+        self.system().evaluate_series(x, p, f)
     }
 }
 

@@ -329,6 +329,19 @@ fn the_sm_class_tracks_on_the_compiled_module_the_others_on_the_formulation() {
                 .all(|(u, v)| (u - v).norm() <= 1e-12 * (1.0 + v.norm()))
         };
         assert!(close(&f1, &f2) && close(&j1, &j2));
+        // Series evaluation is forwarded too (else the tracker would drop Padé for RK4).
+        let series = |v: &[C64]| -> Vec<Series> {
+            v.iter()
+                .map(|&z| Series([z, 0.5 * z, C64::new(0.0, 0.25), C64::new(0.1, 0.0)]))
+                .collect()
+        };
+        let (xs, qs) = (series(&x), series(&q));
+        let zero = Series([C64::new(0.0, 0.0); 4]);
+        let (mut s1, mut s2) = (vec![zero; n], vec![zero; n]);
+        assert!(ev.evaluate_series(&xs, &qs, &mut s1));
+        assert!(System::evaluate_series(&form, &xs, &qs, &mut s2));
+        let flat = |v: &[Series]| v.iter().flat_map(|s| s.0).collect::<Vec<C64>>();
+        assert!(close(&flat(&s1), &flat(&s2)));
     }
 }
 
