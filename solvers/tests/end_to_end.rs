@@ -45,7 +45,7 @@ fn end_to_end(solver: &str, seed: u64) {
 }
 
 #[test]
-#[ignore = "long: robust estimation over fguv0 minimal solves of 2300 paths each (tens of minutes on 2 cores)"]
+#[ignore = "long: robust estimation over ~200 fguv0 minimal solves of 2300 paths each (over an hour on 2 cores; unfinished after 4353 s CPU in session 3)"]
 fn fguv0_end_to_end() {
     end_to_end("fguv0", 1);
 }
