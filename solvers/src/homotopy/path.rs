@@ -50,39 +50,41 @@ impl ParameterPath {
 
 /// `p(t)` into `out`, with the bend `bend` (the path's own or a re-run's).
 pub(crate) fn point(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [C64]) {
-    let (a, b, c) = (1.0 - t, t, t * (1.0 - t));
     for (i, o) in out.iter_mut().enumerate() {
-        *o = path.start[i] * a + path.target[i] * b;
-        if let Some(bend) = bend {
-            *o += bend[i] * c;
-        }
+        *o = point_at(path, bend, t, i);
     }
 }
 
 /// `dp/dt` into `out`: `p₁ − p₀ + (1 − 2t)·b`.
 pub(crate) fn velocity(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [C64]) {
-    let c = 1.0 - 2.0 * t;
     for (i, o) in out.iter_mut().enumerate() {
-        *o = path.target[i] - path.start[i];
-        if let Some(bend) = bend {
-            *o += bend[i] * c;
-        }
+        *o = velocity_at(path, bend, t, i);
     }
 }
 
 /// The Taylor series of `s ↦ p(t + s)` into `out`: `p(t) + p'(t)·s − b·s²` (exact: the path is
 /// quadratic in `t`).
 pub(crate) fn series(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [Series]) {
-    let (a, b, c, d) = (1.0 - t, t, t * (1.0 - t), 1.0 - 2.0 * t);
     let zero = C64::new(0.0, 0.0);
     for (i, o) in out.iter_mut().enumerate() {
-        let (p0, p1) = (path.start[i], path.target[i]);
-        let mut coeffs = [p0 * a + p1 * b, p1 - p0, zero, zero];
-        if let Some(bend) = bend {
-            coeffs[0] += bend[i] * c;
-            coeffs[1] += bend[i] * d;
-            coeffs[2] = -bend[i];
-        }
-        *o = Series(coeffs);
+        let curvature = bend.map_or(zero, |b| -b[i]);
+        *o = Series([
+            point_at(path, bend, t, i),
+            velocity_at(path, bend, t, i),
+            curvature,
+            zero,
+        ]);
     }
+}
+
+/// Component `i` of `p(t) = (1 − t)·p₀ + t·p₁ + t(1 − t)·b`.
+fn point_at(path: &ParameterPath, bend: Option<&[C64]>, t: f64, i: usize) -> C64 {
+    let p = path.start[i] * (1.0 - t) + path.target[i] * t;
+    bend.map_or(p, |b| p + b[i] * (t * (1.0 - t)))
+}
+
+/// Component `i` of `dp/dt = p₁ − p₀ + (1 − 2t)·b`.
+fn velocity_at(path: &ParameterPath, bend: Option<&[C64]>, t: f64, i: usize) -> C64 {
+    let v = path.target[i] - path.start[i];
+    bend.map_or(v, |b| v + b[i] * (1.0 - 2.0 * t))
 }

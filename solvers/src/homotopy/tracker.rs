@@ -2,13 +2,15 @@
 //!
 //! One step from `t` to `t + h`: a Padé(2, 1) prediction from the Taylor coefficients of the
 //! path, or an RK4 prediction for systems without series evaluation
-//! ([`predictor`](super::predictor)), then at most [`MAX_CORRECTOR_ITERS`] Newton iterations at `t + h`. The step is accepted when Newton
+//! ([`predictor`](super::predictor)), then at most [`MAX_CORRECTOR_ITERS`] Newton iterations at
+//! `t + h`. The step is accepted when Newton
 //! converges *and contracts*: the first correction `δ₀` (the predictor's local error) is at most
 //! [`MAX_PREDICTOR_ERROR`] and every later correction is at most [`CONTRACTION`] times the
 //! previous one. This is the a-posteriori form of the criterion of Timme (2021) §3: a prediction
 //! inside the region of quadratic Newton convergence of the right path cannot be attracted to
-//! another path. The next step size aims `δ₀` at [`PREDICTOR_ERROR_TARGET`] with the `h⁵`
-//! error model of the predictor (`h⁴` for Padé(2, 1), `h⁵` for RK4). All norms are relative: `‖v‖_∞ / max(1, ‖x‖_∞)`.
+//! another path. The next step size aims `δ₀` at [`PREDICTOR_ERROR_TARGET`] with the
+//! error model of the predictor (`h⁴` for Padé(2, 1), `h⁵` for RK4). All norms are relative:
+//! `‖v‖_∞ / max(1, ‖x‖_∞)`.
 
 use super::endgame;
 use super::linear::{abs1, lu_factor, lu_solve};
@@ -63,7 +65,7 @@ pub enum Predictor {
 
 impl Predictor {
     /// The predictor actually used for `system` (Padé needs series evaluation), probed once
-    /// per path with the workspace's series buffers.
+    /// per tracked path (not per attempt) with the workspace's series buffers.
     fn resolve<S: System + ?Sized>(self, system: &S, ws: &mut Workspace) -> Predictor {
         match self {
             Predictor::Pade if system.evaluate_series(&ws.xser, &ws.pser, &mut ws.fser) => {
@@ -337,13 +339,13 @@ fn attempt<S: System + ?Sized>(
     ws: &mut Workspace,
     start: &[C64],
     opts: &TrackerOptions,
+    predictor: Predictor,
     counters: &mut Counters,
 ) -> (PathStatus, f64) {
     ws.x.copy_from_slice(start);
     if !endgame::start_is_regular(hom, ws, opts) {
         return (PathStatus::InvalidStart, 0.0);
     }
-    let predictor = opts.predictor.resolve(hom.sys, ws);
     match step_loop(hom, ws, opts, predictor, counters) {
         Loop::Reached => (endgame::finish(hom, ws, opts), 1.0),
         Loop::Stopped(t, status) => (endgame::classify_stop(hom, ws, t, status, opts), t),
@@ -366,6 +368,7 @@ pub fn track_with<S: System + ?Sized>(
     let mut bend: Option<Vec<C64>> = path.bend.clone();
     let mut run_opts = opts.clone();
     let mut attempts = 0;
+    let predictor = opts.predictor.resolve(system, ws);
     loop {
         attempts += 1;
         let hom = Homotopy {
@@ -373,7 +376,7 @@ pub fn track_with<S: System + ?Sized>(
             path,
             bend: bend.as_deref(),
         };
-        let (status, t) = attempt(&hom, ws, start, &run_opts, &mut counters);
+        let (status, t) = attempt(&hom, ws, start, &run_opts, predictor, &mut counters);
         let retry = status.is_failure() && status != PathStatus::InvalidStart
             || status == PathStatus::AtInfinity
             || status == PathStatus::Singular && t < 1.0;
