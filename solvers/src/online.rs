@@ -15,7 +15,10 @@
 //! 5. undoes the conditioning on `K` (`K = A⁻¹ K̃`; depths are unchanged) and recovers the poses
 //!    (`pose::poses`, SM §11.2);
 //! 6. attaches the residual `Re` of SM eq. (22) (`metrics::reprojection_error`), in pixels: the
-//!    kept equations hold exactly, so `Re` measures how badly the data violate the dropped ones.
+//!    kept equations hold exactly, so `Re` measures how badly the data violate the dropped ones
+//!    that the kept ones do not imply. (For fguv0 they imply both: the genuine solutions solve
+//!    all 20 depth equations, docs/evaluation.md §Choice among tied relaxations, and `Re` is
+//!    rounding; ffuv0 and fguvs drop equations that noisy data violate.)
 
 use crate::camera::{GeometryError, ImageFrame, Intrinsics, KnownIntrinsics, Normalisation};
 use crate::cameras::{Candidate, Prior, Track};

@@ -488,33 +488,58 @@ pub struct Statistics {
     /// Mean and median `Re` (px) of the chosen candidates; NaN without any.
     pub mean_re: f64,
     pub median_re: f64,
+    /// Mean `Re` over the common scenes ([`common_scenes`]): what the choice compares.
+    pub common_mean_re: f64,
     pub median_delta_fg: f64,
     pub failures: usize,
     pub scenes: usize,
 }
 
+/// The scenes on which every solver of `labels` has a chosen candidate. Means over different
+/// sets of scenes are not comparable: a solver that loses its candidate on a hard scene would
+/// gain a lower mean from the loss (it happened in the reference run, docs/evaluation.md), so
+/// the choice compares means over these scenes and reports the failures beside them.
+pub fn common_scenes(rows: &[Row], labels: &[String]) -> Vec<usize> {
+    let has = |label: &String, scene: usize| {
+        rows.iter()
+            .any(|r| r.solver == *label && r.scene == scene && r.metrics.is_some())
+    };
+    let mut scenes: Vec<usize> = rows.iter().map(|r| r.scene).collect();
+    scenes.sort_unstable();
+    scenes.dedup();
+    scenes.retain(|&j| labels.iter().all(|l| has(l, j)));
+    scenes
+}
+
 /// `Re` and `Δfg` statistics of the rows of solver `label` (module doc of `solvers::evaluate`:
-/// the chosen candidate of each scene; scenes without one are only counted as failures).
-pub fn statistics(rows: &[Row], label: &str) -> Statistics {
+/// the chosen candidate of each scene; scenes without one are only counted as failures), and
+/// its mean `Re` over the scenes `common`.
+pub fn statistics(rows: &[Row], label: &str, common: &[usize]) -> Statistics {
     let mine: Vec<&Row> = rows.iter().filter(|r| r.solver == label).collect();
-    let mut re: Vec<f64> = mine
-        .iter()
-        .filter_map(|r| r.metrics.map(|m| m.re))
-        .collect();
+    let re_of = |keep: &dyn Fn(&Row) -> bool| -> Vec<f64> {
+        mine.iter()
+            .filter(|r| keep(r))
+            .filter_map(|r| r.metrics.map(|m| m.re))
+            .collect()
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let mut re = re_of(&|_| true);
+    let on_common = re_of(&|r| common.contains(&r.scene));
     let mut fg: Vec<f64> = mine
         .iter()
         .filter_map(|r| r.metrics.map(|m| m.delta_fg))
         .collect();
     Statistics {
-        mean_re: re.iter().sum::<f64>() / re.len() as f64,
+        mean_re: mean(&re),
         median_re: evaluate::median(&mut re),
+        common_mean_re: mean(&on_common),
         median_delta_fg: evaluate::median(&mut fg),
         failures: mine.iter().filter(|r| r.failed).count(),
         scenes: mine.len(),
     }
 }
 
-/// The SM §11.1 choice: the position of the least mean `Re`. Means that are not finite (a
+/// The SM §11.1 choice: the position of the least mean `Re` (over the common scenes). Means that are not finite (a
 /// class without any candidate: NaN) never win; equal means go to the first. `None` when no
 /// mean is finite.
 pub fn choose(means: &[f64]) -> Option<usize> {
@@ -563,6 +588,8 @@ pub struct Report {
     pub counts: Vec<(u64, CountSource)>,
     /// The minimal count.
     pub count: u64,
+    /// Scenes on which every tied class has a candidate (the means compared).
+    pub common_scenes: usize,
     pub classes: Vec<ClassSummary>,
     /// Position in `classes` of the chosen one.
     pub chosen: usize,
@@ -590,6 +617,7 @@ impl Report {
                     "start_data": c.start_data.display().to_string(),
                     "start_solutions": c.start_solutions,
                     "mean_re": c.stats.mean_re,
+                    "common_mean_re": c.stats.common_mean_re,
                     "median_re": c.stats.median_re,
                     "median_delta_fg": c.stats.median_delta_fg,
                     "failures": c.stats.failures,
@@ -606,6 +634,7 @@ impl Report {
             "seed": self.seed,
             "count": self.count,
             "count_certified": self.certified(),
+            "common_scenes": self.common_scenes,
             "classes": classes,
             "chosen": self.classes[self.chosen].dropped,
             "max_relative_difference": max_relative_difference(&self.relative),
@@ -626,12 +655,12 @@ impl Report {
             self.sigma,
             self.seed
         );
-        out.push_str("| class | dropped | count | count from | start solutions | mean Re | median Re | median Δfg | failures | vs best |\n");
-        out.push_str("|---:|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
+        out.push_str("| class | dropped | count | count from | start solutions | mean Re | median Re | common mean Re | median Δfg | failures | vs best |\n");
+        out.push_str("|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
         for (i, (c, rel)) in self.classes.iter().zip(&self.relative).enumerate() {
             let _ = writeln!(
                 out,
-                "| {}{} | {} | {} | {} | {} | {:.4} | {:.4} | {:.3e} | {} / {} | {:+.2} % |",
+                "| {}{} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.3e} | {} / {} | {:+.2} % |",
                 c.class,
                 if i == self.chosen { " *" } else { "" },
                 c.dropped,
@@ -640,6 +669,7 @@ impl Report {
                 c.start_solutions,
                 c.stats.mean_re,
                 c.stats.median_re,
+                c.stats.common_mean_re,
                 c.stats.median_delta_fg,
                 c.stats.failures,
                 c.stats.scenes,
@@ -657,8 +687,9 @@ impl Report {
         }
         let _ = writeln!(
             out,
-            "chosen: {} (least mean Re; the others within {:.2} %)",
+            "chosen: {} (least mean Re over the {} scenes where every tied class has a candidate; the others within {:.2} %)",
             self.classes[self.chosen].dropped,
+            self.common_scenes,
             100.0 * max_relative_difference(&self.relative)
         );
         out
@@ -749,6 +780,7 @@ pub fn evaluate_tied(problem: &Problem, tie: Tie, opts: &Options) -> Result<Repo
     }
     let solvers: Vec<&dyn MinimalSolver> = boxed.iter().map(|b| b.as_ref()).collect();
     let rows = evaluate::evaluate(&solvers, opts)?;
+    let common = common_scenes(&rows, &labels);
     let mut classes = Vec::with_capacity(tied.len());
     for ((i, s), label) in tied.iter().zip(&labels) {
         classes.push(ClassSummary {
@@ -758,10 +790,10 @@ pub fn evaluate_tied(problem: &Problem, tie: Tie, opts: &Options) -> Result<Repo
             source: counts[*i].1.clone(),
             start_data: s.path.clone(),
             start_solutions: s.data.solution_count,
-            stats: statistics(&rows, label),
+            stats: statistics(&rows, label, &common),
         });
     }
-    let means: Vec<f64> = classes.iter().map(|c| c.stats.mean_re).collect();
+    let means: Vec<f64> = classes.iter().map(|c| c.stats.common_mean_re).collect();
     let chosen = choose(&means).ok_or(SelectError::NoCandidate {
         scenes: opts.scenes,
     })?;
@@ -775,6 +807,7 @@ pub fn evaluate_tied(problem: &Problem, tie: Tie, opts: &Options) -> Result<Repo
         seed: opts.seed,
         counts,
         count,
+        common_scenes: common.len(),
         relative: relative_differences(&means, means[chosen]),
         classes,
         chosen,

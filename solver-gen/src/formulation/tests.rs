@@ -2,7 +2,7 @@ use super::*;
 use crate::scalar::Fp;
 use crate::synthetic;
 use num_complex::Complex64;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Every prior name of SM Tables 4 and 5.
@@ -189,4 +189,106 @@ fn equation_names_round_trip_in_sm_notation() {
     )
     .unwrap();
     assert_eq!(ffuv0.dropped_names(), ["d12_35", "d12_45", "d13_45"]);
+}
+
+/// Newton's method on the square real system `form` at parameters `p` from `x`: two more
+/// iterations once the relative correction is below 1e-10 (f64 then stagnates near 1e-14);
+/// `None` if that does not happen within 20 iterations.
+fn newton(form: &Formulation, mut x: Vec<f64>, p: &[f64]) -> Option<Vec<f64>> {
+    let n = form.nvars();
+    let (mut f, mut j) = (vec![0.0; n], vec![0.0; n * n]);
+    let mut extra = None;
+    for _ in 0..20 {
+        form.evaluate(&x, p, &mut f, Some(&mut j), None);
+        let lu = nalgebra::DMatrix::from_row_slice(n, n, &j).lu();
+        let dx = lu.solve(&nalgebra::DVector::from_column_slice(&f))?;
+        x.iter_mut().zip(dx.iter()).for_each(|(x, d)| *x -= d);
+        let size = nalgebra::DVector::from_column_slice(&x).norm();
+        match extra.as_mut() {
+            Some(1) => return Some(x),
+            Some(k) => *k -= 1,
+            None if dx.norm() <= 1e-10 * size => extra = Some(2),
+            None => {}
+        }
+    }
+    None
+}
+
+/// `|f|` of each equation of `names` (SM notation, in that order) at `(x; p)`.
+fn residuals_of(form: &Formulation, names: &[&str], x: &[f64], p: &[f64]) -> Vec<f64> {
+    let (prior, views, param) = (form.prior(), form.views(), form.parametrization());
+    names
+        .iter()
+        .map(|n| {
+            let one = Formulation::new(prior, views, param, vec![form.parse_equation(n).unwrap()]);
+            let mut f = [0.0];
+            one.unwrap().evaluate(x, p, &mut f, None, None);
+            f[0].abs()
+        })
+        .collect()
+}
+
+/// Why the tied fguv0 classes agree on noisy data (docs/evaluation.md §Choice among tied
+/// relaxations): five points in 3-space have 3·5 − 6 = 9 independent distances, so in each view
+/// pair the ten depth equations satisfy one Cayley–Menger relation and nine of them fix the tenth
+/// up to a mirror ambiguity. fguv0 (30 measurements, 15 + 18 − 7 + 4 = 30 unknowns) is minimal
+/// without any equation really dropped: at the solution near the truth of *perturbed* image
+/// points, Newton on the relaxation dropping `d12_45, d13_45` lands where the dropped equations
+/// hold too, and the other tied classes (`d13_35`, `d13_23` dropped instead) have the very same
+/// solution. ffuv0 (one measurement more than unknowns) is the control: of its three dropped
+/// equations `d12_45, d13_45, d12_35`, only `d13_45` holds: view pair 1-3 keeps nine distances, so
+/// the relation implies the tenth, while view pair 1-2 keeps only eight.
+#[test]
+fn fguv0_relaxations_keep_the_solution_of_all_equations() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let omega = Parametrization::Omega;
+    let relax = |prior: &str, dropped: &[&str]| {
+        Formulation::dropping(prior.parse().unwrap(), 3, omega, dropped).unwrap()
+    };
+    let full = |prior: &str| Formulation::full(prior.parse().unwrap(), 3, omega).unwrap();
+    // Image points moved by up to 1e-6 (synthetic scenes have unit scale): small enough for
+    // Newton from the unperturbed solution on every scene, large enough that the dropped
+    // equations at the unperturbed solution are ~1e-6, far above f64 round-off.
+    let perturbed = |p: &[f64], rng: &mut ChaCha8Rng| -> Vec<f64> {
+        p.iter()
+            .map(|v| v + 1e-6 * (2.0 * rng.gen::<f64>() - 1.0))
+            .collect()
+    };
+    // At the perturbed solution, an equation "holds" below 1e-5 of what the perturbation alone
+    // did to it, and "does not" above 1e-2 of it.
+    let holds = |after: f64, before: f64| after < 1e-5 * before;
+    let fails = |after: f64, before: f64| after > 1e-2 * before;
+    let tied = [
+        ["d12_45", "d13_45"],
+        ["d12_45", "d13_35"],
+        ["d12_45", "d13_23"],
+    ];
+    for _ in 0..10 {
+        let form = relax("fguv0", &tied[0]);
+        let pair = synthetic::pair::<f64, _>(&form, &mut rng);
+        let p = perturbed(&pair.p, &mut rng);
+        let x = newton(&form, pair.x.clone(), &p).unwrap();
+        let before = residuals_of(&full("fguv0"), &tied[0], &pair.x, &p);
+        let after = residuals_of(&full("fguv0"), &tied[0], &x, &p);
+        for (a, b) in after.iter().zip(&before) {
+            assert!(holds(*a, *b), "fguv0: {after:?} after, {before:?} before");
+        }
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        for other in &tied[1..] {
+            let y = newton(&relax("fguv0", other), pair.x.clone(), &p).unwrap();
+            let gap: Vec<f64> = x.iter().zip(&y).map(|(a, b)| a - b).collect();
+            let moved: Vec<f64> = x.iter().zip(&pair.x).map(|(a, b)| a - b).collect();
+            assert!(norm(&gap) < 1e-5 * norm(&moved), "{other:?}");
+        }
+
+        let ffuv0 = ["d12_45", "d13_45", "d12_35"];
+        let form = relax("ffuv0", &ffuv0);
+        let pair = synthetic::pair::<f64, _>(&form, &mut rng);
+        let p = perturbed(&pair.p, &mut rng);
+        let x = newton(&form, pair.x.clone(), &p).unwrap();
+        let before = residuals_of(&full("ffuv0"), &ffuv0, &pair.x, &p);
+        let r = residuals_of(&full("ffuv0"), &ffuv0, &x, &p);
+        let ok = fails(r[0], before[0]) && holds(r[1], before[1]) && fails(r[2], before[2]);
+        assert!(ok, "ffuv0: {r:?} after, {before:?} before");
+    }
 }

@@ -96,14 +96,39 @@ fn statistics_cover_the_chosen_candidates_of_one_solver() {
         row("a", 3, Some(8.0), 0.9),
         row("b", 0, Some(100.0), 0.0),
     ];
-    let a = statistics(&rows, "a");
+    let a = statistics(&rows, "a", &[0, 3]);
     // Scene 2 has no candidate: out of the means and medians, in the failures; scene 3's
     // candidate is a failure (Δfg > 0.5) but is what the user got, so its Re counts.
     assert_eq!((a.mean_re, a.median_re, a.median_delta_fg), (4.0, 3.0, 0.3));
+    assert_eq!(a.common_mean_re, 4.5);
     assert_eq!((a.failures, a.scenes), (2, 4));
-    let c = statistics(&rows, "c");
+    let c = statistics(&rows, "c", &[0]);
     assert!(c.mean_re.is_nan() && c.median_re.is_nan());
     assert_eq!((c.failures, c.scenes), (0, 0));
+}
+
+/// The reference run's trap: `b` loses its candidate on the hard scene 1 and so has the lower
+/// mean of its own scenes, but on the scenes both solved `a` is better.
+#[test]
+fn the_choice_compares_means_on_common_scenes() {
+    let rows = [
+        row("a", 0, Some(1.0), 0.1),
+        row("a", 1, Some(9.0), 0.1),
+        row("a", 2, Some(2.0), 0.1),
+        row("b", 0, Some(1.5), 0.1),
+        row("b", 1, None, 0.0),
+        row("b", 2, Some(2.0), 0.1),
+    ];
+    let labels = ["a".to_string(), "b".to_string()];
+    let common = common_scenes(&rows, &labels);
+    assert_eq!(common, [0, 2]);
+    let (a, b) = (
+        statistics(&rows, "a", &common),
+        statistics(&rows, "b", &common),
+    );
+    assert!(b.mean_re < a.mean_re);
+    assert_eq!(choose(&[a.common_mean_re, b.common_mean_re]), Some(0));
+    assert!(common_scenes(&rows, &["a".to_string(), "c".to_string()]).is_empty());
 }
 
 #[test]
@@ -409,6 +434,7 @@ fn summary(class: usize, dropped: &str, mean_re: f64) -> ClassSummary {
         stats: Statistics {
             mean_re,
             median_re: mean_re,
+            common_mean_re: mean_re,
             median_delta_fg: 0.1,
             failures: 1,
             scenes: 20,
@@ -428,6 +454,7 @@ fn the_json_object_names_the_choice_and_has_no_nan() {
         seed: 0,
         counts: vec![(2313, CountSource::Published); 3],
         count: 2313,
+        common_scenes: 19,
         classes: vec![
             summary(0, "d12_45,d13_45", means[0]),
             summary(1, "d12_35,d13_45", means[1]),
