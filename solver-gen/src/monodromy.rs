@@ -82,7 +82,9 @@ pub struct MonodromyOptions {
     pub dedup_tol: f64,
     /// Seed of the random node and bends.
     pub seed: u64,
-    /// Tracker settings of every edge.
+    /// Tracker settings of every edge. The default re-runs failed paths along new random bends
+    /// (`rerun_bend`): an edge's endpoints need only be solutions at its target node, not a
+    /// bijection with its starts.
     pub tracker: TrackerOptions,
     /// How random nodes (node `B` and the nodes the edges bend through) are drawn; `None`:
     /// [`random_node`]. A problem-specific sampler (the parameters of another random complex
@@ -116,7 +118,10 @@ impl Default for MonodromyOptions {
             max_edges: MAX_EDGES,
             dedup_tol: DEDUP_TOL,
             seed: 1,
-            tracker: TrackerOptions::default(),
+            tracker: TrackerOptions {
+                rerun_bend: true,
+                ..TrackerOptions::default()
+            },
             node_sampler: None,
             progress: None,
         }

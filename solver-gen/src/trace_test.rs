@@ -268,9 +268,14 @@ pub fn trace_test<S: System + ?Sized>(
     let mut sums = Vec::new();
     let mut lost = 0;
     let mut paths = wl.paths_tracked + 1;
+    // The sums need a bijection between starts and endpoints: no bent re-runs here.
+    let pencil_tracker = solvers::homotopy::TrackerOptions {
+        rerun_bend: false,
+        ..opts.tracker.clone()
+    };
     for target in [tau, -tau] {
         let path = ParameterPath::segment(vec![Z], vec![target]);
-        let res = track_all(&pencil, &starts, &path, &opts.tracker)
+        let res = track_all(&pencil, &starts, &path, &pencil_tracker)
             .map_err(|e| Error::Homotopy(e.to_string()))?;
         paths += res.iter().map(|r| r.attempts).sum::<usize>();
         lost += res.iter().filter(|r| !r.is_success()).count();

@@ -58,4 +58,4 @@ pub use cameras::{Candidate, Prior, Track};
 pub use error::Error;
 pub use io::Tracks;
 pub use online::{SolveError, SolveOptions, SolveReport};
-pub use ransac::MinimalSolver;
+pub use ransac::{MinimalSolver, RansacOptions};

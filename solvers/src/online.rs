@@ -23,8 +23,8 @@
 use crate::camera::{GeometryError, ImageFrame, Intrinsics, KnownIntrinsics, Normalisation};
 use crate::cameras::{Candidate, Prior, Track};
 use crate::homotopy::{
-    track_all, track_with, HomotopyError, ParameterPath, PathResult, PathStatus, System,
-    TrackerOptions, Workspace, C64,
+    duplicates, track_all, track_with, HomotopyError, ParameterPath, PathResult, PathStatus,
+    System, TrackerOptions, Workspace, C64,
 };
 use crate::metrics::reprojection_error;
 use crate::pose::{poses, Pose};
@@ -143,8 +143,12 @@ pub struct SolveReport<const N: usize> {
     pub solutions: Vec<Solution<N>>,
     /// Paths tracked (= start solutions).
     pub paths: usize,
-    /// Paths ending in a regular solution (`PathStatus::Success`).
+    /// Paths ending in a regular solution (`PathStatus::Success`) that no earlier path reached:
+    /// the distinct solutions found (`homotopy::duplicates`).
     pub paths_succeeded: usize,
+    /// Successful paths whose endpoint an earlier path had reached (a re-run along a new bend
+    /// ending on a solution already found), left out of everything else.
+    pub duplicates: usize,
     pub statuses: StatusCounts,
     /// Successful endpoints that are real ([`IMAG_TOL`]), before the physical filter.
     pub real: usize,
@@ -165,11 +169,19 @@ pub struct SolveOptions {
 }
 
 impl Default for SolveOptions {
+    /// Parallel, the points' own frame, and the default tracker with bent re-runs: a solve needs
+    /// the set of solutions at the target, not which start reached which, so a failed path may
+    /// be re-run along another parameter path; its endpoint is a solution (measured on fguv0:
+    /// the same-path careful re-runs rescued none of ~170 failed paths at twice the time, the
+    /// bent ones ~14 new solutions) and duplicates are dropped (docs/homotopy.md §Re-runs).
     fn default() -> Self {
         SolveOptions {
             parallel: true,
             frame: None,
-            tracker: TrackerOptions::default(),
+            tracker: TrackerOptions {
+                rerun_bend: true,
+                ..TrackerOptions::default()
+            },
         }
     }
 }
@@ -404,19 +416,24 @@ impl<S: System, const N: usize> Solver<S, N> {
                 .map(|(i, s)| track_with(&self.system, &mut ws, s, &path, &opts.tracker, i as u64))
                 .collect::<Result<_, _>>()?
         };
+        let dup = duplicates(&ends);
         let mut report = SolveReport {
             solutions: Vec::new(),
             paths: ends.len(),
             paths_succeeded: 0,
+            duplicates: dup.iter().filter(|&&d| d).count(),
             statuses: StatusCounts::default(),
             real: 0,
             steps: 0,
             rejected_steps: 0,
         };
-        for end in &ends {
-            report.statuses.add(end.status);
+        for (end, &dup) in ends.iter().zip(&dup) {
             report.steps += end.steps;
             report.rejected_steps += end.rejected;
+            if dup {
+                continue;
+            }
+            report.statuses.add(end.status);
             if let Some(x) = end.is_success().then(|| real_part(end)).flatten() {
                 report.real += 1;
                 if let Some(s) = self.physical(&x, &norm, pixels) {

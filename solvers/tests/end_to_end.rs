@@ -7,7 +7,8 @@ use rand_chacha::ChaCha8Rng;
 use solvers::scene::{self, SceneConfig};
 use solvers::{calibrate, Options, Tracks};
 
-fn end_to_end(solver: &str, seed: u64) {
+/// `max_samples`: the RANSAC budget (docs/calibrate.md §Robust estimation).
+fn end_to_end(solver: &str, seed: u64, max_samples: usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let config = SceneConfig {
         noise_sigma: 1.0,
@@ -21,10 +22,11 @@ fn end_to_end(solver: &str, seed: u64) {
         tracks[o] = std::array::from_fn(|_| [rng.gen_range(0.0..640.0), rng.gen_range(0.0..480.0)]);
     }
     let tracks = Tracks::new(tracks, Some([640.0, 480.0]), "synthetic").unwrap();
-    let opts = Options {
+    let mut opts = Options {
         solver: solver.to_string(),
         ..Options::default()
     };
+    opts.ransac.max_samples = max_samples;
     let cal = calibrate(&tracks, &opts).unwrap();
     let t = sc.intrinsics;
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
@@ -45,19 +47,19 @@ fn end_to_end(solver: &str, seed: u64) {
 }
 
 #[test]
-#[ignore = "long: robust estimation over ~200 fguv0 minimal solves of 2300 paths each (over an hour on 2 cores; unfinished after 4353 s CPU in session 3)"]
+#[ignore = "long: robust estimation with up to 64 fguv0 minimal solves of 2303 paths each (~5 s each on 2 cores)"]
 fn fguv0_end_to_end() {
-    end_to_end("fguv0", 1);
+    end_to_end("fguv0", 1, 64);
 }
 
 #[test]
 #[ignore = "long; needs start-data/ffuv0.ron"]
 fn ffuv0_end_to_end() {
-    end_to_end("ffuv0", 2);
+    end_to_end("ffuv0", 2, 64);
 }
 
 #[test]
 #[ignore = "long; needs start-data/fguvs.ron"]
 fn fguvs_end_to_end() {
-    end_to_end("fguvs", 3);
+    end_to_end("fguvs", 3, 64);
 }

@@ -5,14 +5,16 @@
 //! `cargo run --release -p autocal-tests --example path_failures -- start-data/fguv0.ron`
 //!
 //! Knobs (environment): `MS` = max steps per attempt (default 2000), `PT` = predictor error
-//! target (default 1e-4, max error 10×), `PRED=rk4` = the Runge–Kutta predictor instead of
-//! Padé, `MOVE=s` = first move the start system to a random
+//! target cap (default `PREDICTOR_ERROR_TARGET`, max error 10×), `PRED=rk4` = the Runge–Kutta predictor instead of
+//! Padé, `THETA` = Newton-contraction bound of the target (`TrackerOptions::newton_theta`),
+//! `CT` = corrector tolerance, `MI` = corrector iterations, `BEND=0` = re-runs along the same
+//! path (default 1: a new bend, as `solvers::online` does), `MOVE=s` = first move the start system to a random
 //! complex node of modulus ~s.
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
 use solvers::generated::fguv0::DepthEquations;
 use solvers::homotopy::{
-    track_all, ParameterPath, PathResult, PathStatus, Predictor, TrackerOptions,
+    duplicates, track_all, ParameterPath, PathResult, PathStatus, Predictor, TrackerOptions,
 };
 use solvers::start_data::StartData;
 use std::collections::BTreeMap;
@@ -58,11 +60,17 @@ fn main() {
     let data = StartData::load(std::path::Path::new(&path)).unwrap();
     let (mut p0, mut sols) = (data.start_parameters_c(), data.solutions_c());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    let target = knob("PT", 1e-4);
+    let defaults = TrackerOptions::default();
+    let target = knob("PT", defaults.predictor_error_target);
     let opts = TrackerOptions {
         max_steps: knob("MS", 2000),
         predictor_error_target: target,
-        max_predictor_error: 10.0 * target,
+        max_predictor_error: defaults.max_predictor_error / defaults.predictor_error_target
+            * target,
+        newton_theta: knob("THETA", TrackerOptions::default().newton_theta),
+        corrector_tol: knob("CT", TrackerOptions::default().corrector_tol),
+        max_corrector_iters: knob("MI", TrackerOptions::default().max_corrector_iters),
+        rerun_bend: knob("BEND", 1) == 1,
         predictor: match std::env::var("PRED").as_deref() {
             Ok("rk4") => Predictor::RungeKutta,
             _ => Predictor::Pade,
@@ -101,6 +109,10 @@ fn main() {
         quantiles(at_start.iter().map(|r| r.condition).collect())
     );
     println!(
+        "start solutions equal to another: {}",
+        duplicates(&at_start).iter().filter(|&&d| d).count()
+    );
+    println!(
         "start norms {}",
         quantiles(sols.iter().map(|x| max_norm(x)).collect())
     );
@@ -132,6 +144,10 @@ fn main() {
             .map(|r| r.steps as f64)
             .collect();
         println!("  first-attempt successes, steps: {}", quantiles(first));
+        println!(
+            "  successful endpoints an earlier path had reached (bent re-runs): {}",
+            duplicates(&res).iter().filter(|&&d| d).count()
+        );
         let conds = res.iter().filter(|r| r.is_success()).map(|r| r.condition);
         println!("  end conditions: {}", quantiles(conds.collect()));
         for r in res

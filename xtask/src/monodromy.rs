@@ -91,7 +91,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
                 "rk4" => Predictor::RungeKutta,
                 _ => Predictor::Pade,
             },
-            ..Default::default()
+            ..MonodromyOptions::default().tracker
         },
         ..Default::default()
     };

@@ -79,6 +79,10 @@ struct CalibrateArgs {
     /// Expected pixel noise σ (sets the inlier threshold).
     #[arg(long, default_value_t = 1.0)]
     noise: f64,
+    /// At most this many minimal samples (RANSAC's adaptive stop usually comes first; a
+    /// homotopy solver costs seconds per sample, docs/calibrate.md).
+    #[arg(long, default_value_t = solvers::RansacOptions::default().max_samples)]
+    max_samples: usize,
     /// A COLMAP text model directory (cameras.txt, images.txt, points3D.txt).
     #[arg(long)]
     colmap: Option<PathBuf>,
@@ -273,6 +277,7 @@ fn calibrate(a: &CalibrateArgs) -> Result<(), Error> {
     };
     opts.ransac.seed = a.seed;
     opts.ransac.noise_px = a.noise;
+    opts.ransac.max_samples = a.max_samples;
     let (tracks, camera) = match (&a.input, &a.colmap) {
         (Some(path), _) => (Tracks::load(path)?, None),
         (None, Some(dir)) => {

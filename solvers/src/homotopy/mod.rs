@@ -47,9 +47,10 @@ pub use endgame::{
 pub use path::ParameterPath;
 pub use series::{Ring, Series, SERIES_LEN};
 pub use tracker::{
-    track, track_all, track_with, PathResult, PathStatus, Predictor, TrackerOptions, CONTRACTION,
-    CORRECTOR_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS, MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS,
-    MIN_STEP, PREDICTOR_ERROR_TARGET, RETRIES,
+    duplicates, track, track_all, track_with, PathResult, PathStatus, Predictor, TrackerOptions,
+    CONTRACTION, CORRECTOR_TOL, DUPLICATE_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS,
+    MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS, MIN_STEP, NEWTON_THETA, PREDICTOR_ERROR_TARGET,
+    RETRIES,
 };
 pub use workspace::Workspace;
 

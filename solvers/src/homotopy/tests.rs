@@ -246,7 +246,11 @@ fn a_real_segment_through_the_discriminant_is_rescued_by_a_rerun() {
         .map(|&r| vec![r])
         .collect();
     let path = ParameterPath::segment(p0, p1.clone());
-    let res = track_all(&Quadratic, &starts, &path, &TrackerOptions::default()).unwrap();
+    let bent = TrackerOptions {
+        rerun_bend: true,
+        ..TrackerOptions::default()
+    };
+    let res = track_all(&Quadratic, &starts, &path, &bent).unwrap();
     let want = quadratic_roots(p1[0], p1[1]);
     for r in &res {
         assert!(r.is_success(), "{r:?}");

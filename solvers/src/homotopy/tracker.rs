@@ -30,23 +30,36 @@ pub const MAX_STEP: f64 = 0.1;
 /// Smallest step in `t` before the path is declared a step-size underflow (or classified by
 /// the endgame near `t = 1`). At `1e-13` the increment of `t` is within a few ulps of 1.
 pub const MIN_STEP: f64 = 1e-13;
-/// Target relative predictor error `‖δ₀‖`: well inside the quadratic convergence region (one
-/// Newton iteration takes `1e-4` to about `1e-8`). Measured on `11000` M = 3 monodromy: 1e-3
-/// takes 90 instead of 137 steps per path (0.7× CPU) but lets paths jump: 11000 M = 2 then
-/// finds 48 "solutions" (20 plus points of other components) for some seeds. Kept at 1e-4.
-pub const PREDICTOR_ERROR_TARGET: f64 = 1e-4;
-/// A relative first correction above this (ten times the target) means the step was too
-/// long: reject it, whatever Newton does next.
-pub const MAX_PREDICTOR_ERROR: f64 = 1e-3;
+/// Largest target of the relative predictor error `‖δ₀‖`; the target in force is
+/// `min(PREDICTOR_ERROR_TARGET, θ/ω̂)` ([`NEWTON_THETA`]). Session 3 used a fixed 1e-4 (1e-3
+/// let paths jump on `11000` M = 2 with RK4). With the contraction bound, a cap of 1e-3 takes
+/// fguv0 solves from 404 to 247 steps per path (1.7× faster, 2131 instead of 2133 distinct
+/// solutions); a cap of 1e-2 (178 steps) lets Kruppa monodromy paths jump to another component
+/// (32 "solutions" instead of 18, caught by `kruppa::tests`). docs/homotopy.md §Tracker.
+pub const PREDICTOR_ERROR_TARGET: f64 = 1e-3;
+/// A relative first correction above ten times the target in force means the step was too
+/// long: reject it, whatever Newton does next. (The ratio `MAX_PREDICTOR_ERROR /
+/// PREDICTOR_ERROR_TARGET` is what the tracker uses.)
+pub const MAX_PREDICTOR_ERROR: f64 = 1e-2;
 /// Newton must shrink each correction at least by this factor (quadratic convergence from
 /// `δ₀ ≤ 1e-2` gives far better; a slower rate means the iterate is not in the basin).
 pub const CONTRACTION: f64 = 0.25;
 /// Relative Newton tolerance during tracking: the path is followed to `1e-7`, far below the
-/// separation of distinct paths (dedup uses 1e-6 after the final refinement to `FINAL_TOL`)
-/// and it usually takes a single iteration from a prediction within the target.
+/// separation of distinct paths (dedup uses 1e-6 after the final refinement to `FINAL_TOL`).
 pub const CORRECTOR_TOL: f64 = 1e-7;
-/// Newton iterations per step (one to correct the prediction, one or two to confirm).
-pub const MAX_CORRECTOR_ITERS: usize = 3;
+/// Newton iterations per step: from `δ₀` at the target `θ/ω̂` one iteration gives about
+/// `θ·δ₀/2`, so reaching [`CORRECTOR_TOL`] from `δ₀` at ten times the cap takes three, and one
+/// more confirms.
+pub const MAX_CORRECTOR_ITERS: usize = 4;
+/// `θ` of the Newton-contraction bound (Timme 2021, §3, in a-posteriori form): Newton from an
+/// error `e` behaves as `‖δ₁‖ ≈ ω e²/2`; the estimate `ω̂ = 2‖δ₁‖/‖δ₀‖²` of the last accepted
+/// step measures how close other paths are (its basin has radius ~`1/ω`), and the target
+/// `θ/ω̂` keeps each prediction at a tenth of that radius: long steps where paths are far
+/// apart, short ones near a near-collision.
+pub const NEWTON_THETA: f64 = 0.1;
+/// The target before the first `ω̂` of a path is known (with `newton_theta > 0`): session 3's
+/// fixed, safe target.
+pub const FIRST_TARGET: f64 = 1e-4;
 /// Steps per path attempt before [`PathStatus::MaxSteps`]: a regular path needs tens of
 /// steps; divergent or singular ones approaching `t = 1` geometrically need a few hundred.
 pub const MAX_STEPS: usize = 2000;
@@ -97,6 +110,10 @@ pub struct TrackerOptions {
     pub contraction: f64,
     pub corrector_tol: f64,
     pub max_corrector_iters: usize,
+    /// `θ` of the Newton-contraction bound on the predictor error target: the target is
+    /// `min(predictor_error_target, θ / ω̂)` with `ω̂ = 2‖δ₁‖ / ‖δ₀‖²` measured by the last
+    /// accepted corrector (docs/homotopy.md §Step size); `0` disables the bound.
+    pub newton_theta: f64,
     pub max_steps: usize,
     /// `‖x‖_∞` above which a path is declared at infinity.
     pub at_infinity_norm: f64,
@@ -104,8 +121,14 @@ pub struct TrackerOptions {
     pub singular_condition: f64,
     /// Relative Newton tolerance of the final refinement at `t = 1`.
     pub final_tol: f64,
-    /// Number of re-runs of a failed path, each more careful, along a new random bend.
+    /// Number of re-runs of a failed path, each more careful.
     pub retries: usize,
+    /// Whether a re-run also takes a new random bend of the parameter path. Off by default: a
+    /// different parameter path between the same ends may permute the solutions (monodromy),
+    /// so a bent re-run can end on a solution another path already reached and lose its own —
+    /// measured on fguv0, ~130 of 2303 solutions per solve (docs/homotopy.md §Re-runs). Only
+    /// where any endpoint is as good as any other (monodromy edges) may it be on.
+    pub rerun_bend: bool,
     /// Seed of the re-run bends (combined with the path index: deterministic).
     pub seed: u64,
 }
@@ -122,11 +145,13 @@ impl Default for TrackerOptions {
             contraction: CONTRACTION,
             corrector_tol: CORRECTOR_TOL,
             max_corrector_iters: MAX_CORRECTOR_ITERS,
+            newton_theta: NEWTON_THETA,
             max_steps: MAX_STEPS,
             at_infinity_norm: endgame::AT_INFINITY_NORM,
             singular_condition: endgame::SINGULAR_CONDITION,
             final_tol: endgame::FINAL_TOL,
             retries: RETRIES,
+            rerun_bend: false,
             seed: 0x5eed,
         }
     }
@@ -190,16 +215,20 @@ impl PathResult {
     }
 }
 
-/// Relative ∞-norm of `v` at the point `x`.
+/// Weighted ∞-norm of `v` at the point `x`: `max_j |v_j| / max(1, |x_j|)`, each component
+/// relative to its own size (HomotopyContinuation.jl's weighted norm).
 pub(crate) fn rel_norm(v: &[C64], x: &[C64]) -> f64 {
-    let scale = x.iter().map(|&z| abs1(z)).fold(1.0, f64::max);
-    v.iter().map(|&z| abs1(z)).fold(0.0, f64::max) / scale
+    v.iter()
+        .zip(x)
+        .map(|(&d, &z)| abs1(d) / abs1(z).max(1.0))
+        .fold(0.0, f64::max)
 }
 
 /// Outcome of the Newton corrector.
 pub(crate) enum Correction {
-    /// Converged; the relative size of the first correction (the predictor error).
-    Converged { first: f64 },
+    /// Converged; the relative size of the first correction (the predictor error) and, when a
+    /// second correction was computed, `ω̂ = 2‖δ₁‖/‖δ₀‖²` (Newton's `‖δ₁‖ ≤ ω‖δ₀‖²/2`).
+    Converged { first: f64, omega: Option<f64> },
     /// Rejected; the relative size of the first correction (∞ if it was not computed).
     Rejected { first: f64 },
 }
@@ -210,10 +239,11 @@ pub(crate) fn correct<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
     t: f64,
+    max_first: f64,
     opts: &TrackerOptions,
 ) -> Correction {
     hom.params(t, &mut ws.p);
-    let (mut first, mut prev) = (f64::INFINITY, f64::INFINITY);
+    let (mut first, mut second, mut prev) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for it in 0..opts.max_corrector_iters {
         hom.sys.evaluate(&ws.xs, &ws.p, &mut ws.f, &mut ws.jac);
         if lu_factor(&mut ws.jac, ws.n, &mut ws.piv).is_err() {
@@ -232,14 +262,17 @@ pub(crate) fn correct<S: System + ?Sized>(
         }
         if it == 0 {
             first = d;
-            if d > opts.max_predictor_error {
+            if d > max_first {
                 return Correction::Rejected { first };
             }
         } else if d > opts.contraction * prev {
             return Correction::Rejected { first };
+        } else if it == 1 {
+            second = d;
         }
         if d <= opts.corrector_tol {
-            return Correction::Converged { first };
+            let omega = (second.is_finite() && first > 0.0).then(|| 2.0 * second / (first * first));
+            return Correction::Converged { first, omega };
         }
         prev = d;
     }
@@ -271,6 +304,12 @@ pub(crate) fn step_loop<S: System + ?Sized>(
     counters: &mut Counters,
 ) -> Loop {
     let exponent = 1.0 / predictor.error_order();
+    let reject_ratio = opts.max_predictor_error / opts.predictor_error_target;
+    let mut target = if opts.newton_theta > 0.0 {
+        opts.predictor_error_target.min(FIRST_TARGET)
+    } else {
+        opts.predictor_error_target
+    };
     let (mut t, mut h) = (0.0_f64, opts.initial_step);
     let (mut k1_ready, mut lu_ready) = (false, false);
     while t < 1.0 {
@@ -294,19 +333,22 @@ pub(crate) fn step_loop<S: System + ?Sized>(
         // computing them failed.
         k1_ready = predicted.is_ok();
         let outcome = match predicted {
-            Ok(()) => correct(hom, ws, t_next, opts),
+            Ok(()) => correct(hom, ws, t_next, reject_ratio * target, opts),
             Err(_) => Correction::Rejected {
                 first: f64::INFINITY,
             },
         };
         match outcome {
-            Correction::Converged { first } => {
+            Correction::Converged { first, omega } => {
                 counters.steps += 1;
+                if let Some(w) = omega.filter(|w| *w > 0.0 && opts.newton_theta > 0.0) {
+                    target = opts.predictor_error_target.min(opts.newton_theta / w);
+                }
                 t = t_next;
                 ws.x.copy_from_slice(&ws.xs);
                 (k1_ready, lu_ready) = (false, true);
                 let growth = if first > 0.0 {
-                    0.9 * (opts.predictor_error_target / first).powf(exponent)
+                    0.9 * (target / first).powf(exponent)
                 } else {
                     2.0
                 };
@@ -318,8 +360,8 @@ pub(crate) fn step_loop<S: System + ?Sized>(
             Correction::Rejected { first } => {
                 counters.rejected += 1;
                 lu_ready = false;
-                let shrink = if first.is_finite() && first > opts.max_predictor_error {
-                    0.9 * (opts.predictor_error_target / first).powf(exponent)
+                let shrink = if first.is_finite() && first > reject_ratio * target {
+                    0.9 * (target / first).powf(exponent)
                 } else {
                     0.5
                 };
@@ -383,13 +425,43 @@ pub fn track_with<S: System + ?Sized>(
         if !retry || attempts > opts.retries {
             return Ok(result(&hom, ws, status, t, &counters, attempts));
         }
-        // Re-run more carefully, along a new random bend (docs/homotopy.md §Re-runs).
+        // Re-run more carefully, along a new random bend only where allowed
+        // (docs/homotopy.md §Re-runs).
         run_opts = endgame::careful(&run_opts);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-            opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
-        );
-        bend = Some(random_bend(path, &mut rng));
+        if opts.rerun_bend {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+                opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
+            );
+            bend = Some(random_bend(path, &mut rng));
+        }
     }
+}
+
+/// Relative distance under which two endpoints are the same solution (as
+/// `solver_gen::monodromy::DEDUP_TOL`): endpoints are refined to `FINAL_TOL = 1e-13`, and
+/// distinct regular solutions closer than 1e-6 would have condition numbers far above the
+/// `SINGULAR_CONDITION = 1e10` that ends a path as singular.
+pub const DUPLICATE_TOL: f64 = 1e-6;
+
+/// Marks each successful result whose endpoint is within [`DUPLICATE_TOL`] (max-norm, relative
+/// to `max(1, ‖x‖_∞)`) of an earlier successful endpoint. With bent re-runs
+/// ([`TrackerOptions::rerun_bend`]) a re-run may end on a solution another path reached; a solve
+/// reports each solution once.
+pub fn duplicates(results: &[PathResult]) -> Vec<bool> {
+    let close = |a: &[C64], b: &[C64]| {
+        let tol = DUPLICATE_TOL * endgame::max_abs(a).max(1.0);
+        a.iter().zip(b).all(|(x, y)| abs1(x - y) <= tol)
+    };
+    let mut dup = vec![false; results.len()];
+    for i in 0..results.len() {
+        if results[i].is_success() {
+            dup[i] = results[..i]
+                .iter()
+                .zip(&dup)
+                .any(|(r, &d)| !d && r.is_success() && close(&results[i].x, &r.x));
+        }
+    }
+    dup
 }
 
 /// A random complex bend of size [`endgame::BEND_SCALE`] relative to the path length.
