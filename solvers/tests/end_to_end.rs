@@ -47,7 +47,7 @@ fn end_to_end(solver: &str, seed: u64, max_samples: usize) {
 }
 
 #[test]
-#[ignore = "long: robust estimation with up to 64 fguv0 minimal solves of 2303 paths each (~5 s each on 2 cores)"]
+#[ignore = "long: robust estimation with up to 64 fguv0 minimal solves of 2303 paths each (passed in 953 s on 2 cores, session 4)"]
 fn fguv0_end_to_end() {
     end_to_end("fguv0", 1, 64);
 }
