@@ -853,7 +853,7 @@ pub fn run(args: &Args) -> Result<(), SelectError> {
     };
     let tie = tied_start_data(&problem, &paths, &opts)?;
     eprintln!(
-        "evaluating {} tied classes on {} scenes (σ = {} px); a fguv0 solve takes ~20 s",
+        "evaluating {} tied classes on {} scenes (σ = {} px); a fguv0 solve takes ~10 s on 2 cores",
         tie.tied.len(),
         args.scenes,
         args.sigma
