@@ -539,9 +539,9 @@ pub fn statistics(rows: &[Row], label: &str, common: &[usize]) -> Statistics {
     }
 }
 
-/// The SM §11.1 choice: the position of the least mean `Re` (over the common scenes). Means that are not finite (a
-/// class without any candidate: NaN) never win; equal means go to the first. `None` when no
-/// mean is finite.
+/// The SM §11.1 choice: the position of the least mean `Re` (over the common scenes). Means
+/// that are not finite (a class without any candidate: NaN) never win; equal means go to the
+/// first. `None` when no mean is finite.
 pub fn choose(means: &[f64]) -> Option<usize> {
     means
         .iter()
@@ -549,6 +549,21 @@ pub fn choose(means: &[f64]) -> Option<usize> {
         .filter(|(_, m)| m.is_finite())
         .min_by(|a, b| a.1.total_cmp(b.1))
         .map(|(i, _)| i)
+}
+
+/// Means within this relative distance of the least are a tie. The tied fguv0 classes compute
+/// the same candidates with different straight-line programs (docs/evaluation.md §Choice among
+/// tied relaxations), and their means agree to rounding (2.2e-13 measured); a difference in
+/// accuracy between relaxations shows at the percent level, eleven orders above.
+pub const MEAN_TIE_TOL: f64 = 1e-9;
+
+/// [`choose`], with a tie of means ([`MEAN_TIE_TOL`]) broken by fewer failures (the only way
+/// numerically equal relaxations differ), then by order.
+pub fn choose_with_failures(means: &[f64], failures: &[usize]) -> Option<usize> {
+    let best = means[choose(means)?];
+    (0..means.len())
+        .filter(|&i| means[i].is_finite() && means[i] - best <= MEAN_TIE_TOL * best.abs())
+        .min_by_key(|&i| failures[i])
 }
 
 /// `(mean − best) / best` of every mean (0 for the best itself; NaN for a mean that is not
@@ -794,7 +809,8 @@ pub fn evaluate_tied(problem: &Problem, tie: Tie, opts: &Options) -> Result<Repo
         });
     }
     let means: Vec<f64> = classes.iter().map(|c| c.stats.common_mean_re).collect();
-    let chosen = choose(&means).ok_or(SelectError::NoCandidate {
+    let failures: Vec<usize> = classes.iter().map(|c| c.stats.failures).collect();
+    let chosen = choose_with_failures(&means, &failures).ok_or(SelectError::NoCandidate {
         scenes: opts.scenes,
     })?;
     let count = classes[chosen].count;

@@ -75,6 +75,19 @@ fn the_least_mean_wins_nan_never_and_ties_go_to_the_first() {
 }
 
 #[test]
+fn equal_means_go_to_the_class_with_fewer_failures() {
+    // Session 4's reference run: three means equal to 2.2e-13, failures 6, 7, 7.
+    let means = [4.508947151953723, 4.508947151953948, 4.508947151954723];
+    assert_eq!(choose_with_failures(&means, &[7, 6, 7]), Some(1));
+    assert_eq!(choose_with_failures(&means, &[6, 7, 7]), Some(0));
+    // A real difference in the means wins over failures.
+    assert_eq!(choose_with_failures(&[4.6, 4.5], &[0, 9]), Some(1));
+    // Failures never make a NaN mean win.
+    assert_eq!(choose_with_failures(&[f64::NAN, 1.0], &[0, 5]), Some(1));
+    assert_eq!(choose_with_failures(&[f64::NAN], &[0]), None);
+}
+
+#[test]
 fn relative_differences_are_to_the_best_mean() {
     let means = [0.505, 0.5, f64::NAN, 0.502];
     let d = relative_differences(&means, 0.5);
