@@ -57,6 +57,10 @@ pub const MAX_CORRECTOR_ITERS: usize = 4;
 /// `θ/ω̂` keeps each prediction at a tenth of that radius: long steps where paths are far
 /// apart, short ones near a near-collision.
 pub const NEWTON_THETA: f64 = 0.1;
+/// The cap of the target with the RK4 predictor: session 1 measured path jumps on `11000` M = 2
+/// with RK4 at 1e-3, and session 4 found 1280 "solutions" instead of 640 on `11000` M = 3 with
+/// RK4 at the Padé cap 1e-3; at 1e-4 (session 3's fixed target) both are right.
+pub const RK4_TARGET_CAP: f64 = 1e-4;
 /// The target before the first `ω̂` of a path is known (with `newton_theta > 0`): session 3's
 /// fixed, safe target.
 pub const FIRST_TARGET: f64 = 1e-4;
@@ -305,10 +309,14 @@ pub(crate) fn step_loop<S: System + ?Sized>(
 ) -> Loop {
     let exponent = 1.0 / predictor.error_order();
     let reject_ratio = opts.max_predictor_error / opts.predictor_error_target;
+    let cap = match predictor {
+        Predictor::Pade => opts.predictor_error_target,
+        Predictor::RungeKutta => opts.predictor_error_target.min(RK4_TARGET_CAP),
+    };
     let mut target = if opts.newton_theta > 0.0 {
-        opts.predictor_error_target.min(FIRST_TARGET)
+        cap.min(FIRST_TARGET)
     } else {
-        opts.predictor_error_target
+        cap
     };
     let (mut t, mut h) = (0.0_f64, opts.initial_step);
     let (mut k1_ready, mut lu_ready) = (false, false);
@@ -342,7 +350,7 @@ pub(crate) fn step_loop<S: System + ?Sized>(
             Correction::Converged { first, omega } => {
                 counters.steps += 1;
                 if let Some(w) = omega.filter(|w| *w > 0.0 && opts.newton_theta > 0.0) {
-                    target = opts.predictor_error_target.min(opts.newton_theta / w);
+                    target = cap.min(opts.newton_theta / w);
                 }
                 t = t_next;
                 ws.x.copy_from_slice(&ws.xs);
