@@ -5,12 +5,13 @@
 //! ([`predictor`](super::predictor)), then at most [`MAX_CORRECTOR_ITERS`] Newton iterations at
 //! `t + h`. The step is accepted when Newton
 //! converges *and contracts*: the first correction `δ₀` (the predictor's local error) is at most
-//! [`MAX_PREDICTOR_ERROR`] and every later correction is at most [`CONTRACTION`] times the
-//! previous one. This is the a-posteriori form of the criterion of Timme (2021) §3: a prediction
-//! inside the region of quadratic Newton convergence of the right path cannot be attracted to
-//! another path. The next step size aims `δ₀` at [`PREDICTOR_ERROR_TARGET`] with the
-//! error model of the predictor (`h⁴` for Padé(2, 1), `h⁵` for RK4). All norms are relative:
-//! `‖v‖_∞ / max(1, ‖x‖_∞)`.
+//! ten times the target in force (`MAX_PREDICTOR_ERROR / PREDICTOR_ERROR_TARGET`) and every
+//! later correction is at most [`CONTRACTION`] times the previous one. This is the a-posteriori
+//! form of the criterion of Timme (2021) §3: a prediction inside the region of quadratic Newton
+//! convergence of the right path cannot be attracted to another path. The next step size aims
+//! `δ₀` at the target `min(cap, θ/ω̂)` ([`NEWTON_THETA`]; cap [`PREDICTOR_ERROR_TARGET`], or
+//! [`RK4_TARGET_CAP`] for RK4) with the error model of the predictor (`h⁴` for Padé(2, 1), `h⁵`
+//! for RK4). All norms are weighted per component: `max_j |v_j| / max(1, |x_j|)`.
 
 use super::endgame;
 use super::linear::{abs1, lu_factor, lu_solve};
@@ -456,18 +457,18 @@ pub const DUPLICATE_TOL: f64 = 1e-6;
 /// ([`TrackerOptions::rerun_bend`]) a re-run may end on a solution another path reached; a solve
 /// reports each solution once.
 pub fn duplicates(results: &[PathResult]) -> Vec<bool> {
-    let close = |a: &[C64], b: &[C64]| {
-        let tol = DUPLICATE_TOL * endgame::max_abs(a).max(1.0);
-        a.iter().zip(b).all(|(x, y)| abs1(x - y) <= tol)
+    // Each endpoint's tolerance once, not once per pair.
+    let tol: Vec<f64> = results
+        .iter()
+        .map(|r| DUPLICATE_TOL * endgame::max_abs(&r.x).max(1.0))
+        .collect();
+    let close = |i: usize, j: usize| {
+        let (a, b) = (&results[i].x, &results[j].x);
+        a.iter().zip(b).all(|(x, y)| abs1(x - y) <= tol[i])
     };
     let mut dup = vec![false; results.len()];
-    for i in 0..results.len() {
-        if results[i].is_success() {
-            dup[i] = results[..i]
-                .iter()
-                .zip(&dup)
-                .any(|(r, &d)| !d && r.is_success() && close(&results[i].x, &r.x));
-        }
+    for i in (0..results.len()).filter(|&i| results[i].is_success()) {
+        dup[i] = (0..i).any(|j| !dup[j] && results[j].is_success() && close(i, j));
     }
     dup
 }
