@@ -178,6 +178,16 @@ pub fn generate(form: &Formulation, name: &str, regenerate_cmd: &str) -> Result<
          \x20   fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {\n\
          \x20       Self::value(x, p, f);\n\
          \x20       true\n\
+         \x20   }\n\
+         \x20   fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {\n\
+         \x20       let x: [Cdd; NVARS] = std::array::from_fn(|i| Cdd::from(x[i]));\n\
+         \x20       let p: [Cdd; NPARAMS] = std::array::from_fn(|i| Cdd::from(p[i]));\n\
+         \x20       let mut value = [Cdd::default(); NVARS];\n\
+         \x20       Self::value(&x, &p, &mut value);\n\
+         \x20       for (fi, v) in f.iter_mut().zip(value) {\n\
+         \x20           *fi = v.to_c64();\n\
+         \x20       }\n\
+         \x20       true\n\
          \x20   }\n",
     );
     function(
@@ -189,7 +199,8 @@ pub fn generate(form: &Formulation, name: &str, regenerate_cmd: &str) -> Result<
     s.push_str("}\n\nimpl DepthEquations {\n");
     generic_function(
         &mut s,
-        "/// `F(x; p)` over any [`Ring`]: values (`C64`) or Taylor coefficients ([`Series`]).\n\
+        "/// `F(x; p)` over any [`Ring`]: values (`C64`, or [`Cdd`] in extended precision) or Taylor\n\
+         \x20   /// coefficients ([`Series`]).\n\
          \x20   #[inline(always)]\n\
          \x20   fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T])\n\
          \x20   where\n\
@@ -234,7 +245,7 @@ fn header(s: &mut String, form: &Formulation, name: &str, cmd: &str) {
          //! equation then needs the two vectors `a = λ_p x_p − λ_q x_q` of its sides, `ωa`, and a\n\
          //! sparse Jacobian row (at most four depths and the unknown intrinsics).\n\
          \n\
-         use crate::homotopy::{{Ring, Series, System, C64}};\n\
+         use crate::homotopy::{{Cdd, Ring, Series, System, C64}};\n\
          use std::ops::{{Add, Mul, Sub}};\n\
          \n\
          /// Solver name.\n\

@@ -6,7 +6,7 @@
 //! equation then needs the two vectors `a = λ_p x_p − λ_q x_q` of its sides, `ωa`, and a
 //! sparse Jacobian row (at most four depths and the unknown intrinsics).
 
-use crate::homotopy::{Ring, Series, System, C64};
+use crate::homotopy::{Cdd, Ring, Series, System, C64};
 use std::ops::{Add, Mul, Sub};
 
 /// Solver name.
@@ -784,6 +784,16 @@ impl System for DepthEquations {
         Self::value(x, p, f);
         true
     }
+    fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {
+        let x: [Cdd; NVARS] = std::array::from_fn(|i| Cdd::from(x[i]));
+        let p: [Cdd; NPARAMS] = std::array::from_fn(|i| Cdd::from(p[i]));
+        let mut value = [Cdd::default(); NVARS];
+        Self::value(&x, &p, &mut value);
+        for (fi, v) in f.iter_mut().zip(value) {
+            *fi = v.to_c64();
+        }
+        true
+    }
     fn evaluate_dp(&self, x: &[C64], p: &[C64], dp: &[C64], out: &mut [C64]) {
         let x = &x[..NVARS];
         let p = &p[..NPARAMS];
@@ -1149,7 +1159,8 @@ impl System for DepthEquations {
 }
 
 impl DepthEquations {
-    /// `F(x; p)` over any [`Ring`]: values (`C64`) or Taylor coefficients ([`Series`]).
+    /// `F(x; p)` over any [`Ring`]: values (`C64`, or [`Cdd`] in extended precision) or Taylor
+    /// coefficients ([`Series`]).
     #[inline(always)]
     fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T])
     where

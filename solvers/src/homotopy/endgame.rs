@@ -15,7 +15,7 @@
 
 use super::linear::{abs1, inverse_norm_inf, lu_factor, lu_solve, norm_inf};
 use super::predictor::Homotopy;
-use super::tracker::{rel_norm, PathStatus, TrackerOptions};
+use super::tracker::{rel_norm, PathStatus, Precision, TrackerOptions};
 use super::workspace::Workspace;
 use super::{System, C64};
 
@@ -70,6 +70,9 @@ fn refine<S: System + ?Sized>(
     let (mut first, mut prev) = (f64::INFINITY, f64::INFINITY);
     for it in 0..FINAL_ITERS {
         hom.sys.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac);
+        if opts.precision != Precision::Double {
+            hom.sys.evaluate_value_extended(&ws.x, &ws.p, &mut ws.f);
+        }
         lu_factor(&mut ws.jac, ws.n, &mut ws.piv).ok()?;
         for v in ws.f.iter_mut() {
             *v = -*v;
@@ -107,7 +110,7 @@ pub(crate) fn finish<S: System + ?Sized>(
     if max_abs(&ws.x) > opts.at_infinity_norm {
         return PathStatus::AtInfinity;
     }
-    let (_, _, condition) = diagnose(hom, ws, 1.0);
+    let (_, _, condition) = diagnose(hom, ws, 1.0, opts);
     if converged && condition <= opts.singular_condition {
         PathStatus::Success
     } else {
@@ -137,7 +140,8 @@ pub(crate) fn classify_stop<S: System + ?Sized>(
     }
 }
 
-/// `(‖F‖_∞, relative Newton correction, κ)` at `(ws.x, t)`, where `κ` is the ∞-condition
+/// `(‖F‖_∞, relative Newton correction, κ)` at `(ws.x, t)` (the residual in double-double
+/// unless `opts.precision` is [`Precision::Double`]), where `κ` is the ∞-condition
 /// number of `R·(∂F/∂x)·C` with `C = diag(max(1, |x_j|))` (relative perturbations of large
 /// unknowns) and `R` equilibrating the rows: the condition that governs the *relative* accuracy
 /// of the endpoint, insensitive to the scaling of equations and unknowns (an unscaled κ would
@@ -146,9 +150,13 @@ pub(crate) fn diagnose<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
     t: f64,
+    opts: &TrackerOptions,
 ) -> (f64, f64, f64) {
     hom.params(t, &mut ws.p);
     hom.sys.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac);
+    if opts.precision != Precision::Double {
+        hom.sys.evaluate_value_extended(&ws.x, &ws.p, &mut ws.f);
+    }
     let residual = ws.f.iter().map(|&z| z.norm()).fold(0.0, f64::max);
     let n = ws.n;
     // Scale columns by max(1, |x_j|) and rows to unit ∞-norm; the Newton correction is solved

@@ -28,9 +28,18 @@ pub trait System: Sync {
     fn evaluate_series(&self, _x: &[Series], _p: &[Series], _f: &mut [Series]) -> bool {
         false
     }
+    /// Writes `F(x; p)` computed in double-double arithmetic ([`Cdd`]) from the f64 inputs,
+    /// rounded to `C64`, and returns `true`: a residual accurate to the last bit however much
+    /// cancels, for Newton corrections beyond the f64 floor `κ·ε` (docs/homotopy.md §Extended
+    /// precision). A system that cannot (the default) returns `false`; the tracker then keeps
+    /// the f64 residual.
+    fn evaluate_value_extended(&self, _x: &[C64], _p: &[C64], _f: &mut [C64]) -> bool {
+        false
+    }
 }
 
 mod endgame;
+mod extended;
 mod linear;
 mod path;
 mod predictor;
@@ -44,11 +53,12 @@ pub use endgame::{
     AT_INFINITY_NORM, BEND_SCALE, ENDGAME_ZONE, FINAL_ITERS, FINAL_TOL, NEWTON_FLOOR,
     SINGULAR_CONDITION, START_TOL,
 };
+pub use extended::{Cdd, Dd};
 pub use path::ParameterPath;
 pub use series::{Ring, Series, SERIES_LEN};
 pub use tracker::{
-    duplicates, track, track_all, track_with, PathResult, PathStatus, Predictor, TrackerOptions,
-    CONTRACTION, CORRECTOR_TOL, DUPLICATE_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS,
+    duplicates, track, track_all, track_with, PathResult, PathStatus, Precision, Predictor,
+    TrackerOptions, CONTRACTION, CORRECTOR_TOL, DUPLICATE_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS,
     MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS, MIN_STEP, NEWTON_THETA, PREDICTOR_ERROR_TARGET,
     RETRIES,
 };

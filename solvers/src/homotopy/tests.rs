@@ -308,3 +308,76 @@ fn duplicates_marks_repeated_successful_endpoints_once() {
     ];
     assert_eq!(duplicates(&res), [false, false, true, false, false]);
 }
+
+/// `F(x; p) = A·(x∘x) − p` with `A = [[1, 1], [1, 1 + δ]]`, `δ = 1e-9`: condition
+/// `κ ≈ 4e9`, under `SINGULAR_CONDITION`, but the rounding error `~ε` of an f64 residual (the
+/// squares are inexact) is magnified by `A⁻¹` to corrections of `~1e-6`, above the corrector's
+/// tolerance.
+struct IllConditioned;
+
+const DELTA: f64 = 1e-9;
+
+impl IllConditioned {
+    fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T]) {
+        let (a, b) = (x[0] * x[0], x[1] * x[1]);
+        f[0] = a + b - p[0];
+        f[1] = a + b * (1.0 + DELTA) - p[1];
+    }
+}
+
+impl System for IllConditioned {
+    fn nvars(&self) -> usize {
+        2
+    }
+    fn nparams(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
+        Self::value(x, p, f);
+        let (a, b) = (x[0] * 2.0, x[1] * 2.0);
+        jac.copy_from_slice(&[a, b, a, b * (1.0 + DELTA)]);
+    }
+    fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
+        Self::value(x, p, f);
+    }
+    fn evaluate_dp(&self, _x: &[C64], _p: &[C64], dp: &[C64], out: &mut [C64]) {
+        out[0] = -dp[0];
+        out[1] = -dp[1];
+    }
+    fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {
+        let (x, p) = ([x[0], x[1]].map(Cdd::from), [p[0], p[1]].map(Cdd::from));
+        let mut v = [Cdd::default(); 2];
+        Self::value(&x, &p, &mut v);
+        f[0] = v[0].to_c64();
+        f[1] = v[1].to_c64();
+        true
+    }
+}
+
+/// The path of `A·(x∘x) = p(t)` from `x₀` to `p₁ = A·y₁`, `y₁ = (1/4, 1/2)` (`p₁` is exact in
+/// f64; `A⁻¹p(t)` runs along a segment that avoids 0 in both components). With f64 residuals
+/// the endpoint stops at the rounding floor, `κ·ε ≈ 1e-7`, away from the root; with
+/// double-double residuals Newton reaches it to a few ulps (docs/homotopy.md §Extended
+/// precision).
+#[test]
+fn extended_residuals_reach_roots_below_the_f64_rounding_floor() {
+    let x0 = [c(0.3, -0.8), c(1.1, 0.4)];
+    let (x0d, mut p0) = (x0.map(Cdd::from), [Cdd::default(); 2]);
+    IllConditioned::value(&x0d, &[Cdd::default(); 2], &mut p0);
+    let y1 = [c(0.25, 0.0), c(0.5, 0.0)];
+    let p1 = vec![y1[0] + y1[1], y1[0] + y1[1] * (1.0 + DELTA)];
+    let path = ParameterPath::segment(p0.map(|z| z.to_c64()).to_vec(), p1);
+    let error = |precision| {
+        let opts = TrackerOptions {
+            precision,
+            ..TrackerOptions::default()
+        };
+        let r = track(&IllConditioned, &x0, &path, &opts).unwrap();
+        assert!(r.is_success(), "{precision:?}: {r:?}");
+        assert!(r.condition > 1e9 && r.condition < SINGULAR_CONDITION);
+        (0..2).map(|i| (r.x[i] * r.x[i] - y1[i]).norm()).fold(0.0, f64::max)
+    };
+    let (double, adaptive) = (error(Precision::Double), error(Precision::Adaptive));
+    assert!(double > 1e-12, "f64 residuals reached {double:.1e}");
+    assert!(adaptive < 1e-14, "double-double residuals reached {adaptive:.1e}");
+}

@@ -102,6 +102,20 @@ impl Predictor {
     }
 }
 
+/// Where the tracker evaluates residuals in double-double arithmetic
+/// ([`System::evaluate_value_extended`]; docs/homotopy.md §Extended precision).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// f64 residuals everywhere (the corrections stop at `κ·ε`).
+    Double,
+    /// f64 until Newton stalls on a good prediction (it stops contracting after a first
+    /// correction within bounds: the rounding floor of the residual), then double-double for the
+    /// rest of the attempt; double-double in the refinements at `t = 0` and `t = 1`.
+    Adaptive,
+    /// Double-double residuals in every Newton iteration.
+    Extended,
+}
+
 /// Tracker settings; [`Default`] gives the documented constants above and those of
 /// [`endgame`](super::endgame).
 #[derive(Clone, Debug, PartialEq)]
@@ -120,6 +134,9 @@ pub struct TrackerOptions {
     /// accepted corrector (docs/homotopy.md §Step size); `0` disables the bound.
     pub newton_theta: f64,
     pub max_steps: usize,
+    /// Where residuals are evaluated in extended precision (systems that cannot are always
+    /// evaluated in f64).
+    pub precision: Precision,
     /// `‖x‖_∞` above which a path is declared at infinity.
     pub at_infinity_norm: f64,
     /// Scaled condition number above which an endpoint is declared singular.
@@ -152,6 +169,7 @@ impl Default for TrackerOptions {
             max_corrector_iters: MAX_CORRECTOR_ITERS,
             newton_theta: NEWTON_THETA,
             max_steps: MAX_STEPS,
+            precision: Precision::Adaptive,
             at_infinity_norm: endgame::AT_INFINITY_NORM,
             singular_condition: endgame::SINGULAR_CONDITION,
             final_tol: endgame::FINAL_TOL,
@@ -234,25 +252,41 @@ pub(crate) enum Correction {
     /// Converged; the relative size of the first correction (the predictor error) and, when a
     /// second correction was computed, `ω̂ = 2‖δ₁‖/‖δ₀‖²` (Newton's `‖δ₁‖ ≤ ω‖δ₀‖²/2`).
     Converged { first: f64, omega: Option<f64> },
-    /// Rejected; the relative size of the first correction (∞ if it was not computed).
-    Rejected { first: f64 },
+    /// Rejected; the relative size of the first correction (∞ if it was not computed), and
+    /// whether Newton *stalled*: the first correction was within bounds but a later one did not
+    /// contract (the rounding floor of an f64 residual, or a near-singular point).
+    Rejected { first: f64, stalled: bool },
+}
+
+impl Correction {
+    fn rejected(first: f64) -> Self {
+        Correction::Rejected {
+            first,
+            stalled: false,
+        }
+    }
 }
 
 /// Newton's method at `t` from `ws.xs`, in place, accepting only a contracting iteration.
-/// On success `ws.jac` holds the LU factors at the last-but-one iterate.
+/// With `extended` the residual is evaluated in double-double. On success `ws.jac` holds the
+/// LU factors at the last-but-one iterate.
 pub(crate) fn correct<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
     t: f64,
     max_first: f64,
+    extended: bool,
     opts: &TrackerOptions,
 ) -> Correction {
     hom.params(t, &mut ws.p);
     let (mut first, mut second, mut prev) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for it in 0..opts.max_corrector_iters {
         hom.sys.evaluate(&ws.xs, &ws.p, &mut ws.f, &mut ws.jac);
+        if extended {
+            hom.sys.evaluate_value_extended(&ws.xs, &ws.p, &mut ws.f);
+        }
         if lu_factor(&mut ws.jac, ws.n, &mut ws.piv).is_err() {
-            return Correction::Rejected { first };
+            return Correction::rejected(first);
         }
         for v in ws.f.iter_mut() {
             *v = -*v;
@@ -263,15 +297,18 @@ pub(crate) fn correct<S: System + ?Sized>(
             *x += dx;
         }
         if !d.is_finite() {
-            return Correction::Rejected { first };
+            return Correction::rejected(first);
         }
         if it == 0 {
             first = d;
             if d > max_first {
-                return Correction::Rejected { first };
+                return Correction::rejected(first);
             }
         } else if d > opts.contraction * prev {
-            return Correction::Rejected { first };
+            return Correction::Rejected {
+                first,
+                stalled: true,
+            };
         } else if it == 1 {
             second = d;
         }
@@ -281,7 +318,7 @@ pub(crate) fn correct<S: System + ?Sized>(
         }
         prev = d;
     }
-    Correction::Rejected { first }
+    Correction::rejected(first)
 }
 
 /// Counters of one attempt.
@@ -300,14 +337,17 @@ pub(crate) enum Loop {
 }
 
 /// The predictor–corrector loop from `(ws.x, 0)` to `t = 1` with `predictor` (resolved for
-/// the system).
+/// the system); `extendable` says the system evaluates residuals in double-double.
 pub(crate) fn step_loop<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
     opts: &TrackerOptions,
     predictor: Predictor,
+    extendable: bool,
     counters: &mut Counters,
 ) -> Loop {
+    let mut extended = extendable && opts.precision == Precision::Extended;
+    let may_switch = extendable && opts.precision == Precision::Adaptive;
     let exponent = 1.0 / predictor.error_order();
     let reject_ratio = opts.max_predictor_error / opts.predictor_error_target;
     let cap = match predictor {
@@ -342,10 +382,8 @@ pub(crate) fn step_loop<S: System + ?Sized>(
         // computing them failed.
         k1_ready = predicted.is_ok();
         let outcome = match predicted {
-            Ok(()) => correct(hom, ws, t_next, reject_ratio * target, opts),
-            Err(_) => Correction::Rejected {
-                first: f64::INFINITY,
-            },
+            Ok(()) => correct(hom, ws, t_next, reject_ratio * target, extended, opts),
+            Err(_) => Correction::rejected(f64::INFINITY),
         };
         match outcome {
             Correction::Converged { first, omega } => {
@@ -366,7 +404,14 @@ pub(crate) fn step_loop<S: System + ?Sized>(
                     return Loop::Stopped(t, PathStatus::AtInfinity);
                 }
             }
-            Correction::Rejected { first } => {
+            Correction::Rejected { stalled: true, .. } if may_switch && !extended => {
+                // The rounding floor of the f64 residual: retry the same step with an exact
+                // residual rather than shrink it (docs/homotopy.md §Extended precision).
+                counters.rejected += 1;
+                lu_ready = false;
+                extended = true;
+            }
+            Correction::Rejected { first, .. } => {
                 counters.rejected += 1;
                 lu_ready = false;
                 let shrink = if first.is_finite() && first > reject_ratio * target {
@@ -391,13 +436,14 @@ fn attempt<S: System + ?Sized>(
     start: &[C64],
     opts: &TrackerOptions,
     predictor: Predictor,
+    extendable: bool,
     counters: &mut Counters,
 ) -> (PathStatus, f64) {
     ws.x.copy_from_slice(start);
     if !endgame::start_is_regular(hom, ws, opts) {
         return (PathStatus::InvalidStart, 0.0);
     }
-    match step_loop(hom, ws, opts, predictor, counters) {
+    match step_loop(hom, ws, opts, predictor, extendable, counters) {
         Loop::Reached => (endgame::finish(hom, ws, opts), 1.0),
         Loop::Stopped(t, status) => (endgame::classify_stop(hom, ws, t, status, opts), t),
     }
@@ -420,6 +466,7 @@ pub fn track_with<S: System + ?Sized>(
     let mut run_opts = opts.clone();
     let mut attempts = 0;
     let predictor = opts.predictor.resolve(system, ws);
+    let extendable = system.evaluate_value_extended(start, &path.start, &mut ws.f);
     loop {
         attempts += 1;
         let hom = Homotopy {
@@ -427,12 +474,20 @@ pub fn track_with<S: System + ?Sized>(
             path,
             bend: bend.as_deref(),
         };
-        let (status, t) = attempt(&hom, ws, start, &run_opts, predictor, &mut counters);
+        let (status, t) = attempt(
+            &hom,
+            ws,
+            start,
+            &run_opts,
+            predictor,
+            extendable,
+            &mut counters,
+        );
         let retry = status.is_failure() && status != PathStatus::InvalidStart
             || status == PathStatus::AtInfinity
             || status == PathStatus::Singular && t < 1.0;
         if !retry || attempts > opts.retries {
-            return Ok(result(&hom, ws, status, t, &counters, attempts));
+            return Ok(result(&hom, ws, status, t, &counters, attempts, opts));
         }
         // Re-run more carefully, along a new random bend only where allowed
         // (docs/homotopy.md §Re-runs).
@@ -500,8 +555,9 @@ fn result<S: System + ?Sized>(
     t: f64,
     counters: &Counters,
     attempts: usize,
+    opts: &TrackerOptions,
 ) -> PathResult {
-    let (residual, accuracy, condition) = endgame::diagnose(hom, ws, t);
+    let (residual, accuracy, condition) = endgame::diagnose(hom, ws, t, opts);
     PathResult {
         status,
         x: ws.x.clone(),
