@@ -166,6 +166,10 @@ fn recovers_truth<S: System + Clone, const N: usize>(
         );
         paths += report.paths;
         failures += s.failures() + report.duplicates;
+        eprintln!(
+            "{name}, scene {scene_index}: {} distinct solutions, {s:?}, {} duplicates",
+            report.paths_succeeded, report.duplicates
+        );
         let best = report
             .solutions
             .iter()
