@@ -8,7 +8,7 @@
 //! target cap (default `PREDICTOR_ERROR_TARGET`, max error 10×), `PRED=rk4` = the Runge–Kutta predictor instead of
 //! Padé, `THETA` = Newton-contraction bound of the target (`TrackerOptions::newton_theta`),
 //! `CT` = corrector tolerance, `MI` = corrector iterations, `BEND=0` = re-runs along the same
-//! path (default 1: a new bend, as `solvers::online` does), `MOVE=s` = first move the start system to a random
+//! path (default 1: a new bend, as `solvers::online` does), `RETRIES` = re-runs of a failed path (default `RETRIES`), `MOVE=s` = first move the start system to a random
 //! complex node of modulus ~s.
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
@@ -71,6 +71,7 @@ fn main() {
         corrector_tol: knob("CT", TrackerOptions::default().corrector_tol),
         max_corrector_iters: knob("MI", TrackerOptions::default().max_corrector_iters),
         rerun_bend: knob("BEND", 1) == 1,
+        retries: knob("RETRIES", TrackerOptions::default().retries),
         predictor: match std::env::var("PRED").as_deref() {
             Ok("rk4") => Predictor::RungeKutta,
             _ => Predictor::Pade,

@@ -11,7 +11,7 @@
 //! of one more evaluation of `F` per Newton iteration, only where it is needed.
 //!
 //! A double-double `hi + lo` with `|lo| ≤ ulp(hi)/2` is an unevaluated sum of two f64; the
-//! error-free transformations are Knuth's two-sum and the fused multiply–add product
+//! error-free transformations are Knuth's two-sum and the exact product (FMA, or Dekker's split)
 //! (Hida, Li & Bailey, "Algorithms for quad-double precision floating point arithmetic", 2001,
 //! §2–3, in the "IEEE" variant of addition). Only the ring operations are needed: a generated
 //! system evaluates `F` over any [`Ring`](super::Ring).
@@ -34,11 +34,33 @@ fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
     (s, b - (s - a))
 }
 
-/// `p + e = a·b` exactly, `p = fl(a·b)` (the rounding error of a product by one FMA).
+/// `p + e = a·b` exactly, `p = fl(a·b)`: the rounding error of a product by one fused
+/// multiply–add where the target has it (`-C target-feature=+fma`) …
+#[cfg(target_feature = "fma")]
 #[inline(always)]
 fn two_prod(a: f64, b: f64) -> (f64, f64) {
     let p = a * b;
     (p, a.mul_add(b, -p))
+}
+
+/// … and by Dekker's splitting otherwise (the default x86-64 target has no FMA, and a libm
+/// `fma` call per product cost a quarter of a fguv0 solve). Exact for `|a|, |b| < 2⁹⁹⁶`.
+#[cfg(not(target_feature = "fma"))]
+#[inline(always)]
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    let ((ah, al), (bh, bl)) = (split(a), split(b));
+    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+}
+
+/// `a = hi + lo` with both halves of at most 26 significant bits (Dekker 1971).
+#[cfg(not(target_feature = "fma"))]
+#[inline(always)]
+fn split(a: f64) -> (f64, f64) {
+    const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
+    let t = SPLITTER * a;
+    let hi = t - (t - a);
+    (hi, a - hi)
 }
 
 /// A double-double real number `hi + lo`.

@@ -60,7 +60,7 @@ pub use tracker::{
     duplicates, track, track_all, track_with, PathResult, PathStatus, Precision, Predictor,
     TrackerOptions, CONTRACTION, CORRECTOR_TOL, DUPLICATE_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS,
     MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS, MIN_STEP, NEWTON_THETA, PREDICTOR_ERROR_TARGET,
-    RETRIES,
+    RETRIES, STALL_LEVEL,
 };
 pub use workspace::Workspace;
 

@@ -375,9 +375,14 @@ fn extended_residuals_reach_roots_below_the_f64_rounding_floor() {
         let r = track(&IllConditioned, &x0, &path, &opts).unwrap();
         assert!(r.is_success(), "{precision:?}: {r:?}");
         assert!(r.condition > 1e9 && r.condition < SINGULAR_CONDITION);
-        (0..2).map(|i| (r.x[i] * r.x[i] - y1[i]).norm()).fold(0.0, f64::max)
+        (0..2)
+            .map(|i| (r.x[i] * r.x[i] - y1[i]).norm())
+            .fold(0.0, f64::max)
     };
     let (double, adaptive) = (error(Precision::Double), error(Precision::Adaptive));
     assert!(double > 1e-12, "f64 residuals reached {double:.1e}");
-    assert!(adaptive < 1e-14, "double-double residuals reached {adaptive:.1e}");
+    assert!(
+        adaptive < 1e-14,
+        "double-double residuals reached {adaptive:.1e}"
+    );
 }

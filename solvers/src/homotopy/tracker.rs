@@ -68,6 +68,13 @@ pub const FIRST_TARGET: f64 = 1e-4;
 /// Steps per path attempt before [`PathStatus::MaxSteps`]: a regular path needs tens of
 /// steps; divergent or singular ones approaching `t = 1` geometrically need a few hundred.
 pub const MAX_STEPS: usize = 2000;
+/// A Newton correction that fails to contract after one of at most this (relative) size is a
+/// *stall*: from `1e-5` quadratic convergence would give `~ω·1e-10`, so a larger next correction
+/// is the rounding floor of the residual (or a near-singular point), not a prediction outside
+/// the basin; the tracker then switches to double-double residuals (docs/homotopy.md §Extended
+/// precision). Measured on fguv0: with any non-contraction counting as a stall, 1500 of 2340
+/// attempts switched and 60 % of the Newton iterations ran in double-double.
+pub const STALL_LEVEL: f64 = 1e-5;
 /// Re-runs of a failed path (docs/homotopy.md §Re-runs).
 pub const RETRIES: usize = 2;
 
@@ -307,7 +314,7 @@ pub(crate) fn correct<S: System + ?Sized>(
         } else if d > opts.contraction * prev {
             return Correction::Rejected {
                 first,
-                stalled: true,
+                stalled: prev <= STALL_LEVEL,
             };
         } else if it == 1 {
             second = d;
@@ -346,6 +353,9 @@ pub(crate) fn step_loop<S: System + ?Sized>(
     extendable: bool,
     counters: &mut Counters,
 ) -> Loop {
+    // With Precision::Adaptive a stalled attempt stays in double-double to its end: switching
+    // back to f64 after 64 / 16 / 4 accepted steps lost 7 / 16 / 27 fguv0 paths of 2303 for
+    // 16–30 % less time (docs/homotopy.md §Extended precision).
     let mut extended = extendable && opts.precision == Precision::Extended;
     let may_switch = extendable && opts.precision == Precision::Adaptive;
     let exponent = 1.0 / predictor.error_order();

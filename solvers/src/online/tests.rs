@@ -200,10 +200,11 @@ fn fguv0_thousand_real_instances() {
     ignore = "start-data/fguv0.ron absent at build time: run `cargo xtask generate --solver fguv0`"
 )]
 fn fguv0_recovers_the_true_k() {
-    // Measured in session 4 on these three scenes: 12.4 % of the 2303 paths lost (failures and
-    // duplicates of bent re-runs, docs/homotopy.md §Re-runs); issue 3's bound (1e-3) is the
-    // ignored thousand-instance test's, which does not pass.
-    recovers_truth(&crate::fguv0::solver().unwrap(), "fguv0", 3, 0.15);
+    // Measured in session 5 on these three scenes: 3.3 % of the 2303 paths lost to tracking
+    // failures and duplicates of bent re-runs (session 4, before double-double residuals:
+    // 12.4 % with singular endpoints; docs/homotopy.md §Extended precision); issue 3's bound
+    // (1e-3) is the ignored thousand-instance test's, which does not pass.
+    recovers_truth(&crate::fguv0::solver().unwrap(), "fguv0", 3, 0.05);
 }
 
 #[test]
