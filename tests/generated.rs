@@ -9,6 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use solver_gen::codegen::{write_module, SolverSpec, PRACTICAL_SOLVERS};
 use solver_gen::formulation::Formulation;
+use solver_gen::synthetic;
 use solvers::generated;
 use solvers::homotopy::{Series, System, SERIES_LEN};
 use std::path::PathBuf;
@@ -90,6 +91,42 @@ fn check_against_formulation(spec: SolverSpec, sys: &dyn System, kept: &[usize])
         assert_close(&d, &d0, "dp");
         check_series(&form, sys, &x, &p, &j0, &d0, &dp, &mut rng);
     }
+    check_extended(&form, sys, &mut rng);
+}
+
+/// The double-double residuals of the generated module and of the formulation at synthetic
+/// problem–solution pairs, where `F` is the rounding error of the pair (~1e-16) and an f64
+/// evaluation is all noise: both compute the same exact value of `F` at the f64 point to ~1e-30
+/// (terms of size ~1), so they agree far below the f64 noise, which they must exceed.
+fn check_extended(form: &Formulation, sys: &dyn System, rng: &mut ChaCha8Rng) {
+    let n = form.nvars();
+    let (mut noise, mut disagreement) = (0.0_f64, 0.0_f64);
+    for _ in 0..20 {
+        let pair: synthetic::Pair<C64> = synthetic::pair(form, rng);
+        let (mut generated, mut interpreted, mut double) = (
+            vec![C64::default(); n],
+            vec![C64::default(); n],
+            vec![C64::default(); n],
+        );
+        assert!(sys.evaluate_value_extended(&pair.x, &pair.p, &mut generated));
+        assert!(form.evaluate_value_extended(&pair.x, &pair.p, &mut interpreted));
+        sys.evaluate_value(&pair.x, &pair.p, &mut double);
+        let scale = pair
+            .x
+            .iter()
+            .chain(&pair.p)
+            .map(|z| z.norm())
+            .fold(1.0, f64::max);
+        for i in 0..n {
+            disagreement = disagreement.max((generated[i] - interpreted[i]).norm() / scale);
+            noise = noise.max((double[i] - generated[i]).norm() / scale);
+        }
+    }
+    eprintln!("double-double residuals: disagreement {disagreement:.1e}, f64 noise {noise:.1e}");
+    assert!(
+        disagreement < 1e-24 && noise > 1e3 * disagreement,
+        "double-double residuals differ by {disagreement:e}, f64 noise {noise:e}"
+    );
 }
 
 /// The generated series evaluation against the formulation's over [`Series`], and its first

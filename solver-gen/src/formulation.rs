@@ -609,4 +609,33 @@ impl solvers::homotopy::System for Formulation {
         Formulation::evaluate(self, x, p, f, None, None);
         true
     }
+    /// In double-double, on stack buffers (no allocation): every formulation has at most
+    /// `k + M·N − 1 ≤ 22` unknowns and `2·M·N + 1 ≤ 37` parameters (M = 3, N = 6).
+    fn evaluate_value_extended(
+        &self,
+        x: &[num_complex::Complex64],
+        p: &[num_complex::Complex64],
+        f: &mut [num_complex::Complex64],
+    ) -> bool {
+        use solvers::homotopy::Cdd;
+        const MAX: usize = 64;
+        let (n, m) = (Formulation::nvars(self), Formulation::nparams(self));
+        if n > MAX || m > MAX {
+            return false;
+        }
+        let mut xe = [Cdd::default(); MAX];
+        let mut pe = [Cdd::default(); MAX];
+        let mut fe = [Cdd::default(); MAX];
+        for (e, &z) in xe.iter_mut().zip(&x[..n]) {
+            *e = Cdd::from(z);
+        }
+        for (e, &z) in pe.iter_mut().zip(&p[..m]) {
+            *e = Cdd::from(z);
+        }
+        Formulation::evaluate(self, &xe[..n], &pe[..m], &mut fe[..n], None, None);
+        for (fi, e) in f.iter_mut().zip(&fe[..n]) {
+            *fi = e.to_c64();
+        }
+        true
+    }
 }

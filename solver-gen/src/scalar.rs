@@ -5,7 +5,7 @@
 
 use num_complex::Complex64;
 use rand::Rng;
-use solvers::homotopy::{Series, SERIES_LEN};
+use solvers::homotopy::{Cdd, Dd, Series, SERIES_LEN};
 use std::fmt::Debug;
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -98,6 +98,42 @@ impl Scalar for Series {
     }
     fn random<R: Rng + ?Sized>(rng: &mut R) -> Self {
         Series(std::array::from_fn(|_| Complex64::random(rng)))
+    }
+}
+
+/// Double-double complex numbers: the formulation's residual in extended precision
+/// (`System::evaluate_value_extended`, docs/homotopy.md §Extended precision).
+impl Scalar for Cdd {
+    fn zero() -> Self {
+        Cdd::default()
+    }
+    fn one() -> Self {
+        Cdd::from(Complex64::one())
+    }
+    fn from_i64(v: i64) -> Self {
+        let hi = v as f64;
+        let lo = (v as i128 - hi as i128) as f64;
+        Cdd {
+            re: Dd { hi, lo },
+            im: Dd::default(),
+        }
+    }
+    /// `z̄/|z|²`, the reciprocal of `|z|²` by one Newton step `y₀ + y₀(1 − n·y₀)` from the f64
+    /// reciprocal (doubling its ~53 correct bits).
+    fn inv(self) -> Option<Self> {
+        let n = self.re * self.re + self.im * self.im;
+        if n.hi == 0.0 {
+            return None;
+        }
+        let y0 = 1.0 / n.hi;
+        let y = (Dd::from_f64(1.0) - n * y0) * y0 + y0;
+        Some(Cdd {
+            re: self.re * y,
+            im: -(self.im * y),
+        })
+    }
+    fn random<R: Rng + ?Sized>(rng: &mut R) -> Self {
+        Cdd::from(Complex64::random(rng))
     }
 }
 
@@ -211,6 +247,23 @@ mod tests {
             }
         }
         assert_eq!(Fp(P - 1) * Fp(P - 1), Fp(1));
+    }
+
+    /// `z·z⁻¹ = 1` to double-double accuracy (f64 would leave ~1e-16), and `from_i64` is exact
+    /// beyond 2⁵³.
+    #[test]
+    fn a_double_double_times_its_reciprocal_is_one() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..1000 {
+            let z = Cdd::random(&mut rng) * Cdd::from(Complex64::new(1.0, 1.0 / 3.0));
+            let e = z * z.inv().unwrap() - Cdd::one();
+            let err = e.re.hi.abs() + e.re.lo.abs() + e.im.hi.abs() + e.im.lo.abs();
+            assert!(err < 1e-30, "{z:?}: {err:e}");
+        }
+        assert!(Cdd::zero().inv().is_none());
+        let big = (1_i64 << 60) + 1;
+        let d = Cdd::from_i64(big).re;
+        assert_eq!(d.hi as i128 + d.lo as i128, big as i128);
     }
 
     #[test]

@@ -440,6 +440,10 @@ impl System for Evaluator {
     fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
         self.system().evaluate_series(x, p, f)
     }
+    /// Forwarded too: the double-double residuals (docs/homotopy.md §Extended precision).
+    fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {
+        self.system().evaluate_value_extended(x, p, f)
+    }
 }
 
 /// The online solver of the relaxation in `data` (its own kept equations), named `label`.
