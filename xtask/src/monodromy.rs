@@ -43,6 +43,11 @@ pub struct MonodromyArgs {
     /// Print a line on stderr after each batch of paths (solutions, paths, elapsed time).
     #[arg(long)]
     pub progress: bool,
+    /// Stop after this many consecutive new loops without a new solution (default
+    /// `solver_gen::monodromy::STAGNATION_LOOPS`; more loops for the last few solutions of a
+    /// large class, docs/homotopy.md §fguv0 at scale).
+    #[arg(long, default_value_t = solver_gen::monodromy::STAGNATION_LOOPS)]
+    pub stagnation_loops: usize,
     /// Extend the run saved in this start-data file (same relaxation): its solutions at its
     /// base node are the start, and new loops drawn from `--seed` look for more. The saved
     /// file (`--save`) keeps the earlier file's seed and records the union.
@@ -93,6 +98,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             },
             ..MonodromyOptions::default().tracker
         },
+        stagnation_loops: args.stagnation_loops,
         ..Default::default()
     };
     let (result, trace, seed) = match &args.resume {
