@@ -44,6 +44,12 @@ pub const ENDGAME_ZONE: f64 = 1e-3;
 /// it, enough to leave the neighbourhood of the trouble spot, small enough to keep the path short.
 pub const BEND_SCALE: f64 = 0.5;
 
+/// Whether the refinements and diagnoses at the ends use double-double residuals: always,
+/// unless [`Precision::Double`] (docs/homotopy.md §Extended precision).
+fn at_ends(opts: &TrackerOptions) -> bool {
+    opts.precision != Precision::Double
+}
+
 /// Refines `ws.x` at `t = 0` by Newton and checks it is a regular start solution.
 pub(crate) fn start_is_regular<S: System + ?Sized>(
     hom: &Homotopy<S>,
@@ -69,10 +75,7 @@ fn refine<S: System + ?Sized>(
     hom.params(t, &mut ws.p);
     let (mut first, mut prev) = (f64::INFINITY, f64::INFINITY);
     for it in 0..FINAL_ITERS {
-        hom.sys.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac);
-        if opts.precision != Precision::Double {
-            hom.sys.evaluate_value_extended(&ws.x, &ws.p, &mut ws.f);
-        }
+        hom.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac, at_ends(opts));
         lu_factor(&mut ws.jac, ws.n, &mut ws.piv).ok()?;
         for v in ws.f.iter_mut() {
             *v = -*v;
@@ -153,10 +156,7 @@ pub(crate) fn diagnose<S: System + ?Sized>(
     opts: &TrackerOptions,
 ) -> (f64, f64, f64) {
     hom.params(t, &mut ws.p);
-    hom.sys.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac);
-    if opts.precision != Precision::Double {
-        hom.sys.evaluate_value_extended(&ws.x, &ws.p, &mut ws.f);
-    }
+    hom.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac, at_ends(opts));
     let residual = ws.f.iter().map(|&z| z.norm()).fold(0.0, f64::max);
     let n = ws.n;
     // Scale columns by max(1, |x_j|) and rows to unit ∞-norm; the Newton correction is solved

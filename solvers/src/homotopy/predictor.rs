@@ -35,6 +35,15 @@ impl<S: System + ?Sized> Homotopy<'_, S> {
     pub fn params(&self, t: f64, out: &mut [C64]) {
         point(self.path, self.bend, t, out);
     }
+
+    /// `F(x; p)` into `f` and `∂F/∂x` into `jac`, the residual in double-double when
+    /// `extended` and the system can (docs/homotopy.md §Extended precision).
+    pub fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64], extended: bool) {
+        self.sys.evaluate(x, p, f, jac);
+        if extended {
+            self.sys.evaluate_value_extended(x, p, f);
+        }
+    }
 }
 
 type Parts<'b> = (

@@ -285,17 +285,8 @@ fn bad_input_is_a_typed_error() {
 
 #[test]
 fn duplicates_marks_repeated_successful_endpoints_once() {
-    let end = |x: f64, status: PathStatus| PathResult {
-        status,
-        x: vec![c(x, 1.0), c(100.0, 0.0)],
-        t: 1.0,
-        steps: 1,
-        rejected: 0,
-        residual: 0.0,
-        accuracy: 0.0,
-        condition: 1.0,
-        attempts: 1,
-    };
+    let end =
+        |x: f64, status: PathStatus| PathResult::fixture(status, vec![c(x, 1.0), c(100.0, 0.0)]);
     let ok = PathStatus::Success;
     // Within DUPLICATE_TOL · max(1, ‖x‖∞) = 1e-4 of an earlier success: a duplicate; the first
     // of a pair is not; failures are never duplicates nor count as earlier endpoints.

@@ -243,6 +243,23 @@ impl PathResult {
     pub fn is_success(&self) -> bool {
         self.status == PathStatus::Success
     }
+
+    /// A one-step result ending at `x` with `status` and perfect diagnostics: the fixture of
+    /// tests of what is done with endpoints (dedup, real filter).
+    #[cfg(test)]
+    pub(crate) fn fixture(status: PathStatus, x: Vec<C64>) -> Self {
+        PathResult {
+            status,
+            x,
+            t: 1.0,
+            steps: 1,
+            rejected: 0,
+            residual: 0.0,
+            accuracy: 0.0,
+            condition: 1.0,
+            attempts: 1,
+        }
+    }
 }
 
 /// Weighted ∞-norm of `v` at the point `x`: `max_j |v_j| / max(1, |x_j|)`, each component
@@ -288,10 +305,7 @@ pub(crate) fn correct<S: System + ?Sized>(
     hom.params(t, &mut ws.p);
     let (mut first, mut second, mut prev) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for it in 0..opts.max_corrector_iters {
-        hom.sys.evaluate(&ws.xs, &ws.p, &mut ws.f, &mut ws.jac);
-        if extended {
-            hom.sys.evaluate_value_extended(&ws.xs, &ws.p, &mut ws.f);
-        }
+        hom.evaluate(&ws.xs, &ws.p, &mut ws.f, &mut ws.jac, extended);
         if lu_factor(&mut ws.jac, ws.n, &mut ws.piv).is_err() {
             return Correction::rejected(first);
         }

@@ -99,16 +99,11 @@ fn the_true_endpoint_gives_the_true_cameras() {
 fn depth_layout_and_real_filter() {
     let d: [[f64; 3]; 3] = depths(&[2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
     assert_eq!(d, [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]);
-    let end = |im: f64| PathResult {
-        status: PathStatus::Success,
-        x: vec![C64::new(100.0, im), C64::new(0.5, 0.0)],
-        t: 1.0,
-        steps: 1,
-        rejected: 0,
-        residual: 0.0,
-        accuracy: 0.0,
-        condition: 1.0,
-        attempts: 1,
+    let end = |im: f64| {
+        PathResult::fixture(
+            PathStatus::Success,
+            vec![C64::new(100.0, im), C64::new(0.5, 0.0)],
+        )
     };
     // Relative to max(1, ‖x‖∞) = 100.
     assert_eq!(real_part(&end(0.9e-4)), Some(vec![100.0, 0.5]));
