@@ -69,6 +69,10 @@ pub struct Progress {
 /// Receives a [`Progress`] after each batch of paths.
 pub type ProgressHook = std::sync::Arc<dyn Fn(&Progress) + Send + Sync>;
 
+/// Receives the current [`MonodromyResult`] after each batch that found new solutions at the
+/// base node (see [`MonodromyOptions::checkpoint`]).
+pub type CheckpointHook = std::sync::Arc<dyn Fn(&MonodromyResult) + Send + Sync>;
+
 /// Settings of a monodromy run.
 #[derive(Clone)]
 pub struct MonodromyOptions {
@@ -93,6 +97,10 @@ pub struct MonodromyOptions {
     pub node_sampler: Option<NodeSampler>,
     /// Called after each batch (e.g. to print progress); `None`: silent.
     pub progress: Option<ProgressHook>,
+    /// Called after each batch that grew the solution set at the base node, with the state so
+    /// far (e.g. to save it, so an interrupted run loses no solution and resumes with
+    /// [`Monodromy::from_solutions`]); `None`: nothing is saved before the end.
+    pub checkpoint: Option<CheckpointHook>,
 }
 
 impl std::fmt::Debug for MonodromyOptions {
@@ -106,6 +114,7 @@ impl std::fmt::Debug for MonodromyOptions {
             .field("tracker", &self.tracker)
             .field("node_sampler", &self.node_sampler.is_some())
             .field("progress", &self.progress.is_some())
+            .field("checkpoint", &self.checkpoint.is_some())
             .finish()
     }
 }
@@ -124,6 +133,7 @@ impl Default for MonodromyOptions {
             },
             node_sampler: None,
             progress: None,
+            checkpoint: None,
         }
     }
 }
@@ -459,6 +469,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 self.paths as u64,
             )?;
             self.paths += results.len();
+            let known = self.g.a.len();
             for (task, r) in tasks.iter().zip(results) {
                 self.paths += r.attempts - 1;
                 self.steps += r.steps;
@@ -485,6 +496,14 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                     failed: self.failed,
                     loops: self.loops(),
                 });
+            }
+            if let Some(hook) = self
+                .opts
+                .checkpoint
+                .as_ref()
+                .filter(|_| self.g.a.len() > known)
+            {
+                hook(&self.result());
             }
         }
     }

@@ -244,6 +244,7 @@ pub fn trace_test<S: System + ?Sized>(
         seed: opts.seed ^ 0x0051_1ce5,
         node_sampler: None,
         progress: None,
+        checkpoint: None,
         ..opts.clone()
     };
     let mut wl = Monodromy::new(&slices, &q, &moved.x, &slice_opts)?;
@@ -513,6 +514,7 @@ pub fn start_data(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::monodromy::monodromy_solve;
 
     /// `F(x, y; p) = (x² + y² − p₀ − p₁·y, x·y − p₂)`: four solutions for generic `p`.
     pub struct Toy;
@@ -559,5 +561,37 @@ mod tests {
         let broken = trace_test(&Toy, &p, partial, &opts).unwrap();
         eprintln!("{broken:?}");
         assert!(!broken.certifies());
+    }
+
+    #[test]
+    fn checkpoints_grow_to_the_final_set_and_resume_from_any() {
+        let x0 = vec![C64::new(0.3, 0.2), C64::new(-0.7, 0.4)];
+        let mut p = vec![C64::new(0.0, 0.0), C64::new(0.5, -0.2), x0[0] * x0[1]];
+        p[0] = x0[0] * x0[0] + x0[1] * x0[1] - p[1] * x0[1];
+        let saved = std::sync::Arc::new(std::sync::Mutex::new(Vec::<MonodromyResult>::new()));
+        let sink = saved.clone();
+        let opts = MonodromyOptions {
+            stagnation_loops: 4,
+            checkpoint: Some(std::sync::Arc::new(move |r: &MonodromyResult| {
+                sink.lock().unwrap().push(r.clone())
+            })),
+            ..Default::default()
+        };
+        let full = monodromy_solve(&Toy, &p, &x0, &opts).unwrap();
+        let saved = saved.lock().unwrap();
+        let counts: Vec<usize> = saved.iter().map(|r| r.solutions.len()).collect();
+        eprintln!("checkpoint sizes {counts:?}");
+        assert!(counts.windows(2).all(|w| w[0] < w[1]), "{counts:?}");
+        assert_eq!(saved.last().unwrap().solutions, full.solutions);
+        // An interrupted run resumes from its first checkpoint and completes the set.
+        let first = &saved[0];
+        let quiet = MonodromyOptions {
+            checkpoint: None,
+            ..opts.clone()
+        };
+        let mut resumed =
+            Monodromy::from_solutions(&Toy, &first.parameters, &first.solutions, &quiet).unwrap();
+        resumed.run().unwrap();
+        assert_eq!(resumed.len(), 4);
     }
 }

@@ -5,7 +5,7 @@
 use clap::Args;
 use solver_gen::codegen::{self, SolverSpec};
 use solver_gen::formulation::{Formulation, Parametrization};
-use solver_gen::monodromy::MonodromyOptions;
+use solver_gen::monodromy::{CheckpointHook, MonodromyOptions};
 use solver_gen::trace_test::{extend_formulation, solve_formulation_with, start_data};
 use solvers::generated;
 use solvers::homotopy::System;
@@ -96,6 +96,37 @@ pub fn monodromy_start_data(
     ))
 }
 
+/// Finishes the run interrupted at the checkpoint `partial` (written by [`checkpointer`]):
+/// its solutions are the start of [`extend`] with the same seed, i.e. the same node and
+/// loops, so the search resumes where it stopped (paths already tracked are tracked again;
+/// no solution is lost). Refuses a checkpoint of another relaxation.
+fn resume_partial(
+    form: &Formulation,
+    dropped: &[String],
+    partial: &Path,
+    opts: &MonodromyOptions,
+) -> Result<StartData, String> {
+    let saved = StartData::load(partial).map_err(|e| e.to_string())?;
+    if saved.kept != form.kept() || saved.prior != form.prior().to_string() {
+        return Err(format!(
+            "{} is a checkpoint of another relaxation; remove it",
+            partial.display()
+        ));
+    }
+    eprintln!(
+        "resuming from {} ({} solutions)",
+        partial.display(),
+        saved.solution_count
+    );
+    let result = extend(
+        form,
+        &saved.start_parameters_c(),
+        &saved.solutions_c(),
+        opts,
+    )?;
+    Ok(start_data(form, dropped, saved.seed, &result, None))
+}
+
 /// Writes start data to `path` atomically (temporary file, then rename: an interrupted run
 /// leaves the old file or none), creating its directory.
 pub fn save_start_data(data: &StartData, path: &Path) -> Result<(), String> {
@@ -105,6 +136,32 @@ pub fn save_start_data(data: &StartData, path: &Path) -> Result<(), String> {
     }
     data.save(path)
         .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// A [`MonodromyOptions::checkpoint`] hook that saves the state of the search as start data
+/// of `form` (named `name`) to `path`, atomically, after each batch that found new solutions:
+/// an interrupted run loses no solution and resumes from the file. A failed write is reported
+/// on stderr and the search goes on (the previous checkpoint stays intact).
+pub fn checkpointer(
+    form: &Formulation,
+    dropped: &[String],
+    seed: u64,
+    name: &str,
+    path: &Path,
+) -> CheckpointHook {
+    let (form, dropped, name, path) = (
+        form.clone(),
+        dropped.to_vec(),
+        name.to_string(),
+        path.to_path_buf(),
+    );
+    std::sync::Arc::new(move |result| {
+        let mut data = start_data(&form, &dropped, seed, result, None);
+        data.name = name.clone();
+        if let Err(e) = save_start_data(&data, &path) {
+            eprintln!("checkpoint not saved: {e}");
+        }
+    })
 }
 
 /// Arguments of `cargo xtask generate`.
@@ -125,7 +182,9 @@ pub struct GenerateArgs {
     /// Seed of the monodromy run.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Write only the Rust module, not the start data (no monodromy).
+    /// Write only the Rust module, not the start data (no monodromy). Without it, the search
+    /// saves a checkpoint `start-data/<name>.partial.ron` after each batch that found new
+    /// solutions, resumes from it when it exists, and removes it when done.
     #[arg(long)]
     pub code_only: bool,
     /// Certify completeness with the trace test and refuse uncertified data (docs/homotopy.md
@@ -204,15 +263,27 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         if args.code_only {
             continue;
         }
+        let partial = root()
+            .join("start-data")
+            .join(format!("{name}.partial.ron"));
         let opts = MonodromyOptions {
             seed: args.seed,
+            checkpoint: Some(checkpointer(&form, &dropped, args.seed, &name, &partial)),
             ..Default::default()
         };
-        let mut data = monodromy_start_data(&form, &dropped, &opts, args.trace)
-            .map_err(|e| format!("{name}: {e}"))?;
+        let mut data = if partial.exists() && !args.trace {
+            resume_partial(&form, &dropped, &partial, &opts)
+        } else {
+            monodromy_start_data(&form, &dropped, &opts, args.trace)
+        }
+        .map_err(|e| format!("{name}: {e}"))?;
         data.name = name.clone();
         let path = root().join("start-data").join(format!("{name}.ron"));
         save_start_data(&data, &path)?;
+        if partial.exists() {
+            std::fs::remove_file(&partial)
+                .map_err(|e| format!("cannot remove {}: {e}", partial.display()))?;
+        }
         println!(
             "{name}: {} solutions, trace residual {:e}, wrote {}",
             data.solution_count,

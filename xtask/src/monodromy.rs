@@ -53,7 +53,8 @@ pub struct MonodromyArgs {
     /// file (`--save`) keeps the earlier file's seed and records the union.
     #[arg(long, conflicts_with = "trace")]
     pub resume: Option<PathBuf>,
-    /// Write the start data (RON) to this file, atomically.
+    /// Write the start data (RON) to this file, atomically, at the end and after each batch
+    /// that found new solutions (a checkpoint: resume an interrupted run with `--resume`).
     #[arg(long)]
     pub save: Option<PathBuf>,
 }
@@ -86,22 +87,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
     let names: Vec<&str> = dropped.iter().map(String::as_str).collect();
     let form =
         Formulation::dropping(prior, args.views, param, &names).map_err(|e| format!("{e}"))?;
-    let start = std::time::Instant::now();
-    let opts = MonodromyOptions {
-        seed: args.seed,
-        progress: args.progress.then(|| progress_printer(start)),
-        tracker: solvers::homotopy::TrackerOptions {
-            max_steps: args.max_steps,
-            predictor: match args.predictor.as_str() {
-                "rk4" => Predictor::RungeKutta,
-                _ => Predictor::Pade,
-            },
-            ..MonodromyOptions::default().tracker
-        },
-        stagnation_loops: args.stagnation_loops,
-        ..Default::default()
-    };
-    let (result, trace, seed) = match &args.resume {
+    let resume = match &args.resume {
         Some(path) => {
             let data = StartData::load(path).map_err(|e| e.to_string())?;
             if data.kept != form.kept()
@@ -118,18 +104,42 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
                     data.kept
                 ));
             }
+            Some(data)
+        }
+        None => None,
+    };
+    // A resumed run records the seed of the run it extends.
+    let seed = resume.as_ref().map_or(args.seed, |d| d.seed);
+    let start = std::time::Instant::now();
+    let opts = MonodromyOptions {
+        seed: args.seed,
+        progress: args.progress.then(|| progress_printer(start)),
+        checkpoint: args
+            .save
+            .as_ref()
+            .map(|path| crate::generate::checkpointer(&form, &dropped, seed, &args.prior, path)),
+        tracker: solvers::homotopy::TrackerOptions {
+            max_steps: args.max_steps,
+            predictor: match args.predictor.as_str() {
+                "rk4" => Predictor::RungeKutta,
+                _ => Predictor::Pade,
+            },
+            ..MonodromyOptions::default().tracker
+        },
+        stagnation_loops: args.stagnation_loops,
+        ..Default::default()
+    };
+    let (result, trace) = match &resume {
+        Some(data) => {
             let result = crate::generate::extend(
                 &form,
                 &data.start_parameters_c(),
                 &data.solutions_c(),
                 &opts,
             )?;
-            (result, None, data.seed)
+            (result, None)
         }
-        None => {
-            let (result, trace) = crate::generate::solve(&form, &opts, args.trace)?;
-            (result, trace, args.seed)
-        }
+        None => crate::generate::solve(&form, &opts, args.trace)?,
     };
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save {
