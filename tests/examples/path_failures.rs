@@ -151,11 +151,12 @@ fn main() {
         );
         let conds = res.iter().filter(|r| r.is_success()).map(|r| r.condition);
         println!("  end conditions: {}", quantiles(conds.collect()));
-        for r in res
-            .iter()
-            .filter(|r| r.status != PathStatus::Success)
-            .take(3)
-        {
+        let mut shown: BTreeMap<String, usize> = BTreeMap::new();
+        for r in res.iter().filter(|r| {
+            let n = shown.entry(format!("{:?}", r.status)).or_default();
+            *n += 1;
+            r.status != PathStatus::Success && *n <= 3
+        }) {
             println!(
                 "  {:?} t={:.6} steps={} rej={} cond={:.1e} |x|={:.1e}",
                 r.status,
