@@ -53,13 +53,13 @@ fn fguv0_end_to_end() {
 }
 
 #[test]
-#[ignore = "long; needs start-data/ffuv0.ron"]
+#[ignore = "long; needs start-data/ffuv0.ron (more than 40 000 solutions, docs/homotopy.md §fguvs and ffuv0 at scale)"]
 fn ffuv0_end_to_end() {
     end_to_end("ffuv0", 2, 64);
 }
 
 #[test]
-#[ignore = "long; needs start-data/fguvs.ron"]
+#[ignore = "long: robust estimation with up to 64 fguvs minimal solves of 2984 paths each (~25 s each on 2 cores)"]
 fn fguvs_end_to_end() {
     end_to_end("fguvs", 3, 64);
 }

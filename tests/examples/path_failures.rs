@@ -1,4 +1,5 @@
-//! Diagnostic (not a test) of fguv0 start data: the condition and size of the start
+//! Diagnostic (not a test) of the start data of a generated solver (fguv0, ffuv0 or fguvs, by
+//! the file's `name`): the condition and size of the start
 //! solutions, then every start solution tracked to one random complex and one random real
 //! target, with how the paths end and the steps they need (docs/homotopy.md §fguv0 at scale).
 //!
@@ -12,9 +13,9 @@
 //! complex node of modulus ~s.
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
-use solvers::generated::fguv0::DepthEquations;
+use solvers::generated::{ffuv0, fguv0, fguvs};
 use solvers::homotopy::{
-    duplicates, track_all, ParameterPath, PathResult, PathStatus, Predictor, TrackerOptions,
+    duplicates, track_all, ParameterPath, PathStatus, Predictor, System, TrackerOptions,
 };
 use solvers::start_data::StartData;
 use std::collections::BTreeMap;
@@ -48,16 +49,24 @@ fn max_norm(x: &[C64]) -> f64 {
     x.iter().map(|z| z.norm()).fold(0.0, f64::max)
 }
 
-fn track(sols: &[Vec<C64>], p0: &[C64], p1: &[C64], opts: &TrackerOptions) -> Vec<PathResult> {
-    let path = ParameterPath::segment(p0.to_vec(), p1.to_vec());
-    track_all(&DepthEquations, sols, &path, opts).unwrap()
-}
-
 fn main() {
     let path = std::env::args()
         .nth(1)
         .expect("usage: path_failures FILE.ron");
     let data = StartData::load(std::path::Path::new(&path)).unwrap();
+    // The generated evaluator of the data's relaxation.
+    match data.name.as_str() {
+        "ffuv0" => run(&ffuv0::DepthEquations, data),
+        "fguvs" => run(&fguvs::DepthEquations, data),
+        _ => run(&fguv0::DepthEquations, data),
+    }
+}
+
+fn run<S: System>(sys: &S, data: StartData) {
+    let track = |sols: &[Vec<C64>], p0: &[C64], p1: &[C64], opts: &TrackerOptions| {
+        let path = ParameterPath::segment(p0.to_vec(), p1.to_vec());
+        track_all(sys, sols, &path, opts).unwrap()
+    };
     let (mut p0, mut sols) = (data.start_parameters_c(), data.solutions_c());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let defaults = TrackerOptions::default();
