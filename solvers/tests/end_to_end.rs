@@ -53,7 +53,7 @@ fn fguv0_end_to_end() {
 }
 
 #[test]
-#[ignore = "long; needs start-data/ffuv0.ron (more than 40 000 solutions, docs/homotopy.md §fguvs and ffuv0 at scale)"]
+#[ignore = "long: robust estimation with up to 64 ffuv0 minimal solves of 44 526 paths each (~200 s each on 2 cores)"]
 fn ffuv0_end_to_end() {
     end_to_end("ffuv0", 2, 64);
 }

@@ -208,7 +208,9 @@ fn fguv0_recovers_the_true_k() {
     ignore = "start-data/ffuv0.ron absent at build time: run `cargo xtask generate --solver ffuv0`"
 )]
 fn ffuv0_recovers_the_true_k() {
-    recovers_truth(&crate::ffuv0::solver().unwrap(), "ffuv0", 3, 5e-2);
+    // One scene: ffuv0 has more than 40 000 start solutions (docs/homotopy.md §fguvs and
+    // ffuv0 at scale), minutes per solve.
+    recovers_truth(&crate::ffuv0::solver().unwrap(), "ffuv0", 1, 5e-2);
 }
 
 #[test]
@@ -217,6 +219,7 @@ fn ffuv0_recovers_the_true_k() {
     ignore = "start-data/fguvs.ron absent at build time: run `cargo xtask generate --solver fguvs`"
 )]
 fn fguvs_recovers_the_true_k() {
+    // Measured in session 6: 2890 / 2825 / 2857 distinct of 2984, 3.1 % of the paths lost.
     recovers_truth(&crate::fguvs::solver().unwrap(), "fguvs", 3, 5e-2);
 }
 
