@@ -96,23 +96,39 @@ pub fn monodromy_start_data(
     ))
 }
 
+/// Loads the start data at `path` and checks that they belong to `form`'s relaxation (prior,
+/// views, parametrization and kept equations): a file to resume from must be of the same
+/// system.
+pub fn load_start_data_of(form: &Formulation, path: &Path) -> Result<StartData, String> {
+    let data = StartData::load(path).map_err(|e| e.to_string())?;
+    if data.kept != form.kept()
+        || data.views != form.views()
+        || data.parametrization != form.parametrization().to_string()
+        || data.prior != form.prior().to_string()
+    {
+        return Err(format!(
+            "{} holds start data of another relaxation ({} M={} {}, kept {:?})",
+            path.display(),
+            data.prior,
+            data.views,
+            data.parametrization,
+            data.kept
+        ));
+    }
+    Ok(data)
+}
+
 /// Finishes the run interrupted at the checkpoint `partial` (written by [`checkpointer`]):
 /// its solutions are the start of [`extend`] with the same seed, i.e. the same node and
 /// loops, so the search resumes where it stopped (paths already tracked are tracked again;
-/// no solution is lost). Refuses a checkpoint of another relaxation.
+/// no solution is lost). Refuses a checkpoint of another relaxation (remove the file).
 fn resume_partial(
     form: &Formulation,
     dropped: &[String],
     partial: &Path,
     opts: &MonodromyOptions,
 ) -> Result<StartData, String> {
-    let saved = StartData::load(partial).map_err(|e| e.to_string())?;
-    if saved.kept != form.kept() || saved.prior != form.prior().to_string() {
-        return Err(format!(
-            "{} is a checkpoint of another relaxation; remove it",
-            partial.display()
-        ));
-    }
+    let saved = load_start_data_of(form, partial)?;
     eprintln!(
         "resuming from {} ({} solutions)",
         partial.display(),
@@ -311,5 +327,22 @@ mod tests {
         assert!(compiled_evaluator(&other).is_none());
         let k = Formulation::dropping(fguv0, 3, Parametrization::K, &["d12_45", "d13_45"]).unwrap();
         assert!(compiled_evaluator(&k).is_none());
+    }
+
+    #[test]
+    fn a_resume_file_must_be_of_the_same_relaxation() {
+        let file = root().join("start-data/fguv0.ron");
+        let fguv0 = SolverSpec::practical("fguv0")
+            .unwrap()
+            .formulation()
+            .unwrap();
+        let data = load_start_data_of(&fguv0, &file).unwrap();
+        assert_eq!(data.kept, fguv0.kept());
+        let ffuv0 = SolverSpec::practical("ffuv0")
+            .unwrap()
+            .formulation()
+            .unwrap();
+        let err = load_start_data_of(&ffuv0, &file).unwrap_err();
+        assert!(err.contains("another relaxation"), "{err}");
     }
 }

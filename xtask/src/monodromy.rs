@@ -5,7 +5,6 @@ use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{MonodromyOptions, Progress, ProgressHook};
 use solver_gen::trace_test::start_data;
 use solvers::homotopy::Predictor;
-use solvers::start_data::StartData;
 use std::path::PathBuf;
 
 /// Arguments of `cargo xtask monodromy`.
@@ -87,27 +86,11 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
     let names: Vec<&str> = dropped.iter().map(String::as_str).collect();
     let form =
         Formulation::dropping(prior, args.views, param, &names).map_err(|e| format!("{e}"))?;
-    let resume = match &args.resume {
-        Some(path) => {
-            let data = StartData::load(path).map_err(|e| e.to_string())?;
-            if data.kept != form.kept()
-                || data.views != form.views()
-                || data.parametrization != param.to_string()
-                || data.prior != form.prior().to_string()
-            {
-                return Err(format!(
-                    "{} holds start data of another relaxation ({} M={} {}, kept {:?})",
-                    path.display(),
-                    data.prior,
-                    data.views,
-                    data.parametrization,
-                    data.kept
-                ));
-            }
-            Some(data)
-        }
-        None => None,
-    };
+    let resume = args
+        .resume
+        .as_ref()
+        .map(|path| crate::generate::load_start_data_of(&form, path))
+        .transpose()?;
     // A resumed run records the seed of the run it extends.
     let seed = resume.as_ref().map_or(args.seed, |d| d.seed);
     let start = std::time::Instant::now();
