@@ -137,6 +137,8 @@ pub struct Outcome {
     /// Residual of the trace test, `None` when it did not run.
     pub trace_residual: Option<f64>,
     pub paths_tracked: u64,
+    /// The monodromy's stopping rule: consecutive new loops without a new solution.
+    pub stagnation_loops: usize,
 }
 
 /// The file written for one finished job.
@@ -157,6 +159,10 @@ pub struct ClassResult {
     pub certified: bool,
     pub trace_residual: Option<f64>,
     pub paths_tracked: u64,
+    /// The stopping rule of an uncertified count (`None` in files written before it was
+    /// recorded, which used `monodromy::STAGNATION_LOOPS` = 2).
+    #[serde(default)]
+    pub stagnation_loops: Option<usize>,
     pub wall_seconds: f64,
     pub cpu_seconds: f64,
 }
@@ -313,6 +319,7 @@ where
             certified: outcome.certified,
             trace_residual: outcome.trace_residual,
             paths_tracked: outcome.paths_tracked,
+            stagnation_loops: Some(outcome.stagnation_loops),
             wall_seconds: wall.elapsed().as_secs_f64(),
             cpu_seconds: cpu_seconds() - cpu,
         };
@@ -630,14 +637,141 @@ pub fn to_csv(rows: &[MergedRow]) -> String {
     out
 }
 
-/// The merged rows as a markdown table.
+/// The merged rows as a markdown table, then the sign relation of Table 1 to Table 4
+/// ([`sign_checks`]).
 pub fn to_markdown(rows: &[MergedRow]) -> String {
     let cols: Vec<&str> = CSV_HEADER.split(',').collect();
     let mut out = format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()));
     for r in rows {
         out.push_str(&format!("| {} |\n", r.fields().join(" | ")));
     }
+    let checks: Vec<SignCheck> = sign_checks(rows)
+        .into_iter()
+        .filter(|c| c.verdict != SignVerdict::Pending)
+        .collect();
+    if !checks.is_empty() {
+        out.push_str(
+            "\nTable 1 (ω) against Table 4 (K): K count = 2^s · ω count, s = unknown focal lengths\n\n\
+             | prior | M | 2^s | Table 1 ours | × 2^s | Table 4 ours | Table 4 published | holds |\n\
+             |---|---|---|---|---|---|---|---|\n",
+        );
+        for c in &checks {
+            let range = |(lo, hi): (Option<u64>, Option<u64>)| match (lo, hi) {
+                (Some(a), Some(b)) if a == b => a.to_string(),
+                (Some(a), Some(b)) => format!("{a}–{b}"),
+                _ => String::new(),
+            };
+            let factor = 1u64 << c.signs;
+            out.push_str(&format!(
+                "| {} | {} | {factor} | {} | {} | {} | {}{} | {} |\n",
+                c.prior.prior(),
+                c.views,
+                range(c.omega),
+                range((c.omega.0.map(|v| v * factor), c.omega.1.map(|v| v * factor))),
+                range(c.k),
+                c.published.0,
+                if c.published.1 == c.published.0 {
+                    String::new()
+                } else {
+                    format!("–{}", c.published.1)
+                },
+                c.verdict
+            ));
+        }
+    }
     out
+}
+
+/// Table 1 (ω) against Table 4 (K) for one prior and number of views: every ω solution is
+/// `2^s` K solutions ([`Prior::focal_sign_symmetries`]), so the K counts must be the ω counts
+/// times `2^s` — checked against our Table 4 counts and the published ones.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SignCheck {
+    pub prior: PriorKey,
+    pub views: usize,
+    /// `s`, the number of independent sign symmetries.
+    pub signs: u32,
+    /// Our Table 1 minimum and maximum.
+    pub omega: (Option<u64>, Option<u64>),
+    /// Our Table 4 minimum and maximum (`None` while pending).
+    pub k: (Option<u64>, Option<u64>),
+    /// Table 4 as published.
+    pub published: (Published, Published),
+    pub verdict: SignVerdict,
+}
+
+/// Whether the sign relation holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignVerdict {
+    /// `2^s ·` our Table 1 equals every Table 4 value available (ours, published).
+    Holds,
+    /// It differs from one of them.
+    Fails,
+    /// Table 1 is not done, or neither Table 4 value is available.
+    Pending,
+}
+
+impl std::fmt::Display for SignVerdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SignVerdict::Holds => "yes",
+            SignVerdict::Fails => "no",
+            SignVerdict::Pending => "pending",
+        })
+    }
+}
+
+/// The sign relation of every (prior, M) row of Table 1 with a Table 4 partner.
+pub fn sign_checks(rows: &[MergedRow]) -> Vec<SignCheck> {
+    let done = |r: &MergedRow| !matches!(r.agree, Agreement::Pending | Agreement::Infinite);
+    rows.iter()
+        .filter(|r| r.row.table == 1)
+        .filter_map(|t1| {
+            let t4 = rows.iter().find(|r| {
+                r.row.table == 4 && r.row.prior == t1.row.prior && r.row.views == t1.row.views
+            })?;
+            let signs = t1.row.prior.prior().focal_sign_symmetries();
+            let omega = if done(t1) {
+                (t1.min, t1.max)
+            } else {
+                (None, None)
+            };
+            let k = if done(t4) {
+                (t4.min, t4.max)
+            } else {
+                (None, None)
+            };
+            let scaled = |v: Option<u64>| v.map(|v| v << signs);
+            let mut verdict = SignVerdict::Pending;
+            if omega.0.is_some() {
+                let mut compared = Vec::new();
+                if k.0.is_some() {
+                    compared.push(k == (scaled(omega.0), scaled(omega.1)));
+                }
+                if let (Published::Count(lo), Published::Count(hi)) =
+                    (t4.published_min, t4.published_max)
+                {
+                    compared.push((Some(lo), Some(hi)) == (scaled(omega.0), scaled(omega.1)));
+                }
+                if !compared.is_empty() {
+                    verdict = if compared.iter().all(|&ok| ok) {
+                        SignVerdict::Holds
+                    } else {
+                        SignVerdict::Fails
+                    };
+                }
+            }
+            Some(SignCheck {
+                prior: t1.row.prior,
+                views: t1.row.views,
+                signs,
+                omega,
+                k,
+                published: (t4.published_min, t4.published_max),
+                verdict,
+            })
+        })
+        .collect()
 }
 
 /// `true` for the rows whose prior has a known non-zero skew ratio (Table 5).

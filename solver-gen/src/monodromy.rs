@@ -145,6 +145,10 @@ pub struct MonodromyResult {
     pub parameters: Vec<C64>,
     /// Every solution found at `p₀`, in order of discovery.
     pub solutions: Vec<Vec<C64>>,
+    /// Solutions found at the other node `B`. Both sets are lower bounds of the generic
+    /// solution count; `B` can hold more when a solution at `p₀` is so ill-conditioned that
+    /// every path towards it ends `Singular` (see [`MonodromyResult::count`]).
+    pub at_node: usize,
     /// Paths tracked (each re-run counts as one more).
     pub paths_tracked: usize,
     /// Paths that did not end in a regular solution.
@@ -155,6 +159,17 @@ pub struct MonodromyResult {
     pub failures: [usize; 4],
     /// Loops used (edges − 1).
     pub loops: usize,
+}
+
+impl MonodromyResult {
+    /// The largest fibre found, `max(|A|, |B|)`: a lower bound of the generic solution count
+    /// (every point of either set is a regular solution at its node), and the count a
+    /// solution-count job reports. Measured on `f1u00` M = 2 (docs/tables/README.md): two
+    /// solutions at one base node had every path towards them end `Singular`, so `A` stayed at
+    /// 16 while `B` held all 18.
+    pub fn count(&self) -> usize {
+        self.solutions.len().max(self.at_node)
+    }
 }
 
 /// Draws a generic complex parameter vector of the size of `like`: independent entries
@@ -436,9 +451,10 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
     }
 
     /// Tracks every pending (solution, edge) pair until saturation; returns the number of new
-    /// solutions at `A`.
+    /// solutions at `A` and `B` together (either is progress: a solution new at `B` is new to
+    /// the search even when the path back to `A` fails).
     pub fn saturate(&mut self) -> Result<usize, Error> {
-        let before = self.g.a.len();
+        let before = self.g.a.len() + self.g.b.len();
         loop {
             let (na, nb) = (self.g.a.len(), self.g.b.len());
             let mut tasks = Vec::new();
@@ -459,7 +475,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 *sent = nb;
             }
             if tasks.is_empty() {
-                return Ok(self.g.a.len() - before);
+                return Ok(self.g.a.len() + self.g.b.len() - before);
             }
             let results = run_batch(
                 self.sys,
@@ -545,6 +561,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         MonodromyResult {
             parameters: self.p0.clone(),
             solutions: self.g.a.points().to_vec(),
+            at_node: self.g.b.len(),
             paths_tracked: self.paths,
             failed_paths: self.failed,
             steps: self.steps,

@@ -72,6 +72,16 @@ impl Prior {
             + usize::from(self.s == Skew::Unknown)
     }
 
+    /// Independent sign changes of the K parametrization's unknowns that leave ω fixed, so that
+    /// every ω solution is `2^this` K solutions (docs/tables/README.md §Table 1 and Table 4).
+    /// `ω = K⁻ᵀK⁻¹` is invariant under `K → K·D`, `D = diag(d₁, d₂, 1)`, `dᵢ = ±1`, which maps
+    /// `(f, g, s) → (d₁f, d₂g, d₂s)` and keeps `u`, `v` and the ratio `s/g`: `d₁` is free when
+    /// `f` is an unknown, `d₂` when `g` is an unknown of its own, and with `g = f` the one
+    /// unknown allows `d₁ = d₂` only. So the count is the number of unknown focal lengths.
+    pub fn focal_sign_symmetries(&self) -> u32 {
+        u32::from(self.f == Focal::Unknown) + u32::from(self.g == SecondFocal::Unknown)
+    }
+
     /// Number of known (linear) constraints on K, `L = 5 − k` (formulation.md §2).
     pub fn l(&self) -> usize {
         5 - self.k()
@@ -255,6 +265,23 @@ mod tests {
         let s = "11000".parse::<Prior>().unwrap().sizes(2).unwrap().unwrap();
         assert_eq!((s.points, s.unknowns, s.equations), (5, 9, 10));
         assert_eq!("fguv*".parse::<Prior>().unwrap().k(), 4);
+    }
+
+    #[test]
+    fn sign_symmetries_count_the_unknown_focal_lengths() {
+        for (name, signs) in [
+            ("fguv0", 2),
+            ("ffuv0", 1),
+            ("f1u00", 1),
+            ("1g0v0", 1),
+            ("11000", 0),
+            ("fguv*", 2),
+        ] {
+            assert_eq!(
+                name.parse::<Prior>().unwrap().focal_sign_symmetries(),
+                signs
+            );
+        }
     }
 
     #[test]

@@ -110,3 +110,59 @@ fn an_extended_run_recovers_the_missing_solutions() {
             .any(|y| relative_distance(x, y) <= solver_gen::monodromy::DEDUP_TOL));
     }
 }
+
+/// Two views, `N = k + 5` points (every M = 2 row of Tables 4 and 5): the full system of all
+/// `C(N, 2)` distance equations is itself minimal (3N − 6 independent distances per view pair
+/// fix the 2N − 1 + k unknowns), so the seed's component of the full system is a component of
+/// every square relaxation, and monodromy on any class from the same seed pair must find the
+/// same solutions, each of which solves the dropped equations too (docs/tables/README.md).
+/// `ff000` M = 2 (k = 1, N = 6): 4 classes; SM Table 4 gives 60 in K, 30 in ω by the sign
+/// symmetry.
+#[test]
+fn two_view_classes_share_the_full_systems_solutions() {
+    use solver_gen::enumeration;
+    let prior = "ff000".parse().unwrap();
+    let full = Formulation::full(prior, 2, Parametrization::Omega).unwrap();
+    let classes = enumeration::classes(prior, 2, Parametrization::Omega).unwrap();
+    assert_eq!(classes.len(), 4);
+    let opts = MonodromyOptions {
+        seed: 7,
+        stagnation_loops: 6,
+        ..Default::default()
+    };
+    let mut first: Option<(Vec<_>, Vec<Vec<_>>)> = None;
+    for class in &classes {
+        let form = Formulation::new(
+            prior,
+            2,
+            Parametrization::Omega,
+            class.representative_kept.clone(),
+        )
+        .unwrap();
+        let (res, _) = solve_formulation(&form, &opts, false).unwrap();
+        assert_eq!(res.solutions.len(), 30, "class {}", class.index);
+        let mut f = vec![num_complex::Complex64::new(0.0, 0.0); full.kept().len()];
+        for x in &res.solutions {
+            full.evaluate(x, &res.parameters, &mut f, None, None);
+            let worst = f.iter().map(|r| r.norm()).fold(0.0, f64::max);
+            assert!(
+                worst < 1e-8,
+                "class {}: a dropped equation is off by {worst:e}",
+                class.index
+            );
+        }
+        match &first {
+            None => first = Some((res.parameters.clone(), res.solutions.clone())),
+            Some((p, xs)) => {
+                assert_eq!(p, &res.parameters, "the classes share the base node");
+                for x in &res.solutions {
+                    assert!(
+                        xs.iter().any(|y| relative_distance(x, y) < 1e-8),
+                        "class {} found a solution class 0 did not",
+                        class.index
+                    );
+                }
+            }
+        }
+    }
+}

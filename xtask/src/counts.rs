@@ -50,20 +50,22 @@ pub fn jobs(sel: &Selection) -> Result<Vec<Job>, String> {
 }
 
 /// Monodromy of one class, certified by the trace test when `trace` (docs/homotopy.md).
-fn solve(job: &Job, seed: u64, trace: bool) -> Result<Outcome, String> {
+fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<Outcome, String> {
     let prior = job.row.prior.prior();
     let form = Formulation::new(prior, job.row.views, job.row.param(), job.kept.clone())
         .map_err(|e| e.to_string())?;
     let opts = MonodromyOptions {
         seed,
+        stagnation_loops,
         ..Default::default()
     };
     let (result, report) = crate::generate::solve(&form, &opts, trace)?;
     Ok(Outcome {
-        solutions: result.solutions.len() as u64,
+        solutions: result.count() as u64,
         certified: report.as_ref().is_some_and(|t| t.certifies()),
         trace_residual: report.map(|t| t.residual),
         paths_tracked: result.paths_tracked as u64,
+        stagnation_loops,
     })
 }
 
@@ -74,6 +76,7 @@ pub fn run_counts(
     out: &Path,
     seed: u64,
     trace: bool,
+    stagnation_loops: usize,
 ) -> Result<(), String> {
     let jobs = jobs(sel)?;
     let bar = if std::io::stderr().is_terminal() {
@@ -93,7 +96,7 @@ pub fn run_counts(
         shard,
         out,
         seed,
-        |j, s| solve(j, s, trace),
+        |j, s| solve(j, s, trace, stagnation_loops),
         |done, total, job| {
             if first {
                 bar.set_length(total as u64);

@@ -138,6 +138,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "dropped": dropped,
             "seed": args.seed,
             "solutions": result.solutions.len(),
+            "solutions_at_node": result.at_node,
             "paths_tracked": result.paths_tracked,
             "failed_paths": result.failed_paths,
             "failures_inf_sing_underflow_maxsteps": result.failures,
@@ -151,12 +152,13 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
         println!("{obj}");
     } else {
         println!(
-            "{} M={} {} drop [{}]: {} solutions, {} paths ({} failed), {} loops, {:.2} s, trace residual {}",
+            "{} M={} {} drop [{}]: {} solutions ({} at the other node), {} paths ({} failed), {} loops, {:.2} s, trace residual {}",
             args.prior,
             args.views,
             param,
             dropped.join(","),
             result.solutions.len(),
+            result.at_node,
             result.paths_tracked,
             result.failed_paths,
             result.loops,

@@ -48,6 +48,12 @@ pub struct Args {
     /// uncertified.
     #[arg(long)]
     trace: bool,
+    /// With --counts: stop a class's monodromy after this many consecutive new loops without a
+    /// new solution (recorded in each result file). Two-view classes have imprimitive
+    /// monodromy groups whose loops often act trivially on the blocks, so the cheap rows need
+    /// more than `monodromy::STAGNATION_LOOPS` (docs/tables/README.md).
+    #[arg(long, default_value_t = solver_gen::monodromy::STAGNATION_LOOPS)]
+    stagnation_loops: usize,
     /// Output format (default: markdown).
     #[arg(long, value_enum, default_value_t = Format::Markdown)]
     format: Format,
@@ -71,7 +77,14 @@ pub fn run(args: Args) -> Result<(), String> {
             param: args.param,
             tables: args.tables,
         };
-        return crate::counts::run_counts(&sel, args.shard, &args.out, args.seed, args.trace);
+        return crate::counts::run_counts(
+            &sel,
+            args.shard,
+            &args.out,
+            args.seed,
+            args.trace,
+            args.stagnation_loops,
+        );
     }
     if let Some(dir) = &args.merge {
         let rows = crate::counts::merge(dir)?;

@@ -7,6 +7,7 @@ fn fake_solve(job: &Job, seed: u64) -> Result<Outcome, String> {
         certified: true,
         trace_residual: Some(1e-15),
         paths_tracked: 1,
+        stagnation_loops: 2,
     })
 }
 
@@ -177,4 +178,60 @@ fn uncertified_counts_are_shown_but_not_done() {
     assert_eq!((fguv0.classes_done, fguv0.classes), (2, 3));
     assert!(fguv0.min.is_some());
     assert_eq!(fguv0.agree.to_string(), "no-uncertified");
+}
+
+fn merged_row(table: u8, prior: &str, views: usize, ours: Option<u64>) -> MergedRow {
+    let row = rows()
+        .into_iter()
+        .find(|r| r.table == table && r.prior.prior().to_string() == prior && r.views == views)
+        .unwrap();
+    let (published_min, published_max) = published(&row);
+    MergedRow {
+        row,
+        points: Some(5),
+        l: 1,
+        min: ours,
+        max: ours,
+        balanced: 1,
+        classes: 1,
+        classes_done: 0,
+        published_min,
+        published_max,
+        agree: if ours.is_some() {
+            Agreement::Uncertified(UncertifiedAgreement::Ours)
+        } else {
+            Agreement::Pending
+        },
+    }
+}
+
+#[test]
+fn table_1_times_the_sign_symmetries_must_give_table_4() {
+    let rows = [
+        // fguv0 (s = 2): 2313 · 4 = 9252, ours and published.
+        merged_row(1, "fguv0", 3, Some(2313)),
+        merged_row(4, "fguv0", 3, Some(9252)),
+        // ff000 (s = 1): 665 · 2 ≠ 1336 published.
+        merged_row(1, "ff000", 3, Some(665)),
+        merged_row(4, "ff000", 3, None),
+        // 11000 (s = 0): Table 1 not done.
+        merged_row(1, "11000", 3, None),
+        merged_row(4, "11000", 3, Some(640)),
+    ];
+    let checks = sign_checks(&rows);
+    let verdict = |name: &str| {
+        checks
+            .iter()
+            .find(|c| c.prior.prior().to_string() == name && c.views == 3)
+            .unwrap()
+            .verdict
+    };
+    assert_eq!(verdict("fguv0"), SignVerdict::Holds);
+    assert_eq!(verdict("ff000"), SignVerdict::Fails);
+    assert_eq!(verdict("11000"), SignVerdict::Pending);
+    let table = to_markdown(&rows);
+    assert!(
+        table.contains("| fguv0 | 3 | 4 | 2313 | 9252 | 9252 | 9252 | yes |"),
+        "{table}"
+    );
 }

@@ -189,6 +189,7 @@ fn fguv0_classes_tie_at_2313_by_sm_table_6_unless_a_certified_count_says_otherwi
             certified,
             trace_residual: certified.then_some(1e-12),
             paths_tracked: 0,
+            stagnation_loops: Some(2),
             wall_seconds: 0.0,
             cpu_seconds: 0.0,
         };
