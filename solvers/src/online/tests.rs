@@ -225,14 +225,12 @@ fn fguvs_recovers_the_true_k() {
 
 #[test]
 fn missing_start_data_is_a_typed_error() {
-    for name in SOLVER_NAMES {
-        if embedded::ron(name).is_none() {
-            assert!(matches!(
-                minimal_solver(name, None).err(),
-                Some(crate::Error::Solve(SolveError::MissingStartData { .. }))
-            ));
-        }
-    }
+    // A name with no embedded file, whatever `start-data/` holds at build time.
+    assert!(embedded::ron("no-such-solver").is_none());
+    assert!(matches!(
+        Start::embedded(&crate::generated::fguv0::DepthEquations, "no-such-solver"),
+        Err(SolveError::MissingStartData { solver }) if solver == "no-such-solver"
+    ));
     assert!(matches!(
         minimal_solver("fguvx", None).err(),
         Some(crate::Error::UnknownSolver { .. })
