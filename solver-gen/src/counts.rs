@@ -121,6 +121,11 @@ impl Job {
     }
 }
 
+/// The seed of a job's second monodromy graph (see `xtask::counts`): a function of its seed.
+pub fn second_seed(seed: u64) -> u64 {
+    splitmix(seed ^ 0x5EC0_4D5E_ED00_0002)
+}
+
 fn splitmix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -137,6 +142,8 @@ pub struct Outcome {
     /// Residual of the trace test, `None` when it did not run.
     pub trace_residual: Option<f64>,
     pub paths_tracked: u64,
+    /// Paths that did not end in a regular solution.
+    pub failed_paths: u64,
     /// The monodromy's stopping rule: consecutive new loops without a new solution.
     pub stagnation_loops: usize,
 }
@@ -163,6 +170,10 @@ pub struct ClassResult {
     /// recorded, which used `monodromy::STAGNATION_LOOPS` = 2).
     #[serde(default)]
     pub stagnation_loops: Option<usize>,
+    /// Paths that did not end in a regular solution (`None` in files written before it was
+    /// recorded).
+    #[serde(default)]
+    pub failed_paths: Option<u64>,
     pub wall_seconds: f64,
     pub cpu_seconds: f64,
 }
@@ -320,6 +331,7 @@ where
             trace_residual: outcome.trace_residual,
             paths_tracked: outcome.paths_tracked,
             stagnation_loops: Some(outcome.stagnation_loops),
+            failed_paths: Some(outcome.failed_paths),
             wall_seconds: wall.elapsed().as_secs_f64(),
             cpu_seconds: cpu_seconds() - cpu,
         };

@@ -50,6 +50,12 @@ pub fn jobs(sel: &Selection) -> Result<Vec<Job>, String> {
 }
 
 /// Monodromy of one class, certified by the trace test when `trace` (docs/homotopy.md).
+///
+/// An uncertified run that lost paths gets a second graph: a fresh node and fresh edges
+/// (seed [`counts::second_seed`]) from the solutions found at the base. Failed paths can hide
+/// solutions that are ill-conditioned at one node (docs/tables/README.md: `11uv0` M = 2 lost 4
+/// of 48 this way); the count is the larger fibre of either graph, and the second graph's
+/// paths are added to the record.
 fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<Outcome, String> {
     let prior = job.row.prior.prior();
     let form = Formulation::new(prior, job.row.views, job.row.param(), job.kept.clone())
@@ -60,11 +66,24 @@ fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<O
         ..Default::default()
     };
     let (result, report) = crate::generate::solve(&form, &opts, trace)?;
+    let (mut solutions, mut paths, mut failed) =
+        (result.count(), result.paths_tracked, result.failed_paths);
+    if report.is_none() && result.failed_paths > 0 {
+        let second = MonodromyOptions {
+            seed: counts::second_seed(seed),
+            ..opts
+        };
+        let more = crate::generate::extend(&form, &result.parameters, &result.solutions, &second)?;
+        solutions = solutions.max(more.count());
+        paths += more.paths_tracked;
+        failed += more.failed_paths;
+    }
     Ok(Outcome {
-        solutions: result.count() as u64,
+        solutions: solutions as u64,
         certified: report.as_ref().is_some_and(|t| t.certifies()),
         trace_residual: report.map(|t| t.residual),
-        paths_tracked: result.paths_tracked as u64,
+        paths_tracked: paths as u64,
+        failed_paths: failed as u64,
         stagnation_loops,
     })
 }

@@ -190,6 +190,7 @@ fn fguv0_classes_tie_at_2313_by_sm_table_6_unless_a_certified_count_says_otherwi
             trace_residual: certified.then_some(1e-12),
             paths_tracked: 0,
             stagnation_loops: Some(2),
+            failed_paths: Some(0),
             wall_seconds: 0.0,
             cpu_seconds: 0.0,
         };
