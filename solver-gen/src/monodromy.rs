@@ -145,10 +145,12 @@ pub struct MonodromyResult {
     pub parameters: Vec<C64>,
     /// Every solution found at `p₀`, in order of discovery.
     pub solutions: Vec<Vec<C64>>,
-    /// Solutions found at the other node `B`. Both sets are lower bounds of the generic
-    /// solution count; `B` can hold more when a solution at `p₀` is so ill-conditioned that
-    /// every path towards it ends `Singular` (see [`MonodromyResult::count`]).
-    pub at_node: usize,
+    /// The other node `B`.
+    pub node_parameters: Vec<C64>,
+    /// Solutions found at `B`. Both sets are lower bounds of the generic solution count; `B`
+    /// can hold more when a solution at `p₀` is so ill-conditioned that every path towards it
+    /// ends `Singular` (see [`MonodromyResult::count`], [`MonodromyResult::based_at_larger_fibre`]).
+    pub node_solutions: Vec<Vec<C64>>,
     /// Paths tracked (each re-run counts as one more).
     pub paths_tracked: usize,
     /// Paths that did not end in a regular solution.
@@ -168,7 +170,18 @@ impl MonodromyResult {
     /// solutions at one base node had every path towards them end `Singular`, so `A` stayed at
     /// 16 while `B` held all 18.
     pub fn count(&self) -> usize {
-        self.solutions.len().max(self.at_node)
+        self.solutions.len().max(self.node_solutions.len())
+    }
+
+    /// The same result based at the node with more solutions (unchanged when the base has
+    /// at least as many): the more complete start data of an uncertified run. A checkpoint
+    /// stays at the base, so that a run resumed with the same seed continues the same graph.
+    pub fn based_at_larger_fibre(mut self) -> Self {
+        if self.node_solutions.len() > self.solutions.len() {
+            std::mem::swap(&mut self.parameters, &mut self.node_parameters);
+            std::mem::swap(&mut self.solutions, &mut self.node_solutions);
+        }
+        self
     }
 }
 
@@ -561,7 +574,8 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         MonodromyResult {
             parameters: self.p0.clone(),
             solutions: self.g.a.points().to_vec(),
-            at_node: self.g.b.len(),
+            node_parameters: self.node_b.clone(),
+            node_solutions: self.g.b.points().to_vec(),
             paths_tracked: self.paths,
             failed_paths: self.failed,
             steps: self.steps,

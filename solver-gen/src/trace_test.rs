@@ -594,4 +594,30 @@ mod tests {
         resumed.run().unwrap();
         assert_eq!(resumed.len(), 4);
     }
+
+    #[test]
+    fn both_fibres_are_solutions_and_the_larger_becomes_the_base() {
+        let x0 = vec![C64::new(0.3, 0.2), C64::new(-0.7, 0.4)];
+        let mut p = vec![C64::new(0.0, 0.0), C64::new(0.5, -0.2), x0[0] * x0[1]];
+        p[0] = x0[0] * x0[0] + x0[1] * x0[1] - p[1] * x0[1];
+        let full = monodromy_solve(&Toy, &p, &x0, &MonodromyOptions::default()).unwrap();
+        assert_eq!((full.solutions.len(), full.node_solutions.len()), (4, 4));
+        assert_eq!(full.count(), 4);
+        // The node's solutions solve the system at the node's parameters.
+        let mut f = vec![C64::new(0.0, 0.0); 2];
+        for x in &full.node_solutions {
+            Toy.evaluate_value(x, &full.node_parameters, &mut f);
+            assert!(f.iter().all(|r| r.norm() < 1e-10), "{f:?}");
+        }
+        // A base that lost two solutions: the count and the rebased result are the node's.
+        let mut short = full.clone();
+        short.solutions.truncate(2);
+        assert_eq!(short.count(), 4);
+        let rebased = short.clone().based_at_larger_fibre();
+        assert_eq!(rebased.parameters, full.node_parameters);
+        assert_eq!(rebased.solutions, full.node_solutions);
+        assert_eq!(rebased.node_solutions.len(), 2);
+        // A complete base stays the base.
+        assert_eq!(full.clone().based_at_larger_fibre().parameters, p);
+    }
 }

@@ -87,6 +87,12 @@ pub fn monodromy_start_data(
             report.residual
         ));
     }
+    // Without a certificate, the node with more solutions is the more complete start.
+    let result = if report.is_some() {
+        result
+    } else {
+        result.based_at_larger_fibre()
+    };
     Ok(start_data(
         form,
         dropped,
@@ -140,7 +146,13 @@ fn resume_partial(
         &saved.solutions_c(),
         opts,
     )?;
-    Ok(start_data(form, dropped, saved.seed, &result, None))
+    Ok(start_data(
+        form,
+        dropped,
+        saved.seed,
+        &result.based_at_larger_fibre(),
+        None,
+    ))
 }
 
 /// Writes start data to `path` atomically (temporary file, then rename: an interrupted run

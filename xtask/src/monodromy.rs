@@ -126,7 +126,12 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
     };
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save {
-        let data = start_data(&form, &dropped, seed, &result, trace.as_ref());
+        // Uncertified: save the node with more solutions (MonodromyResult::based_at_larger_fibre).
+        let based = match trace {
+            Some(_) => result.clone(),
+            None => result.clone().based_at_larger_fibre(),
+        };
+        let data = start_data(&form, &dropped, seed, &based, trace.as_ref());
         crate::generate::save_start_data(&data, path)?;
     }
     let residual = trace.as_ref().map(|t| t.residual);
@@ -138,7 +143,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "dropped": dropped,
             "seed": args.seed,
             "solutions": result.solutions.len(),
-            "solutions_at_node": result.at_node,
+            "solutions_at_node": result.node_solutions.len(),
             "paths_tracked": result.paths_tracked,
             "failed_paths": result.failed_paths,
             "failures_inf_sing_underflow_maxsteps": result.failures,
@@ -158,7 +163,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             param,
             dropped.join(","),
             result.solutions.len(),
-            result.at_node,
+            result.node_solutions.len(),
             result.paths_tracked,
             result.failed_paths,
             result.loops,
