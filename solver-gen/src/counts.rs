@@ -18,6 +18,13 @@ use std::path::{Path, PathBuf};
 /// Version of the per-class result files.
 pub const RESULT_VERSION: u32 = 1;
 
+/// Consecutive loops without a new solution before a class's count is taken (the default of
+/// `cargo xtask tables --counts`). Two-view monodromy groups are imprimitive and many loops act
+/// trivially on their blocks: with `monodromy::STAGNATION_LOOPS` = 2, 2 of 26 `f1u00` M = 2
+/// classes stopped at 6 and 12 of 18; with 6 all reached 18 (docs/tables/README.md). A large
+/// class pays about `2 · count` paths per extra loop.
+pub const COUNTS_STAGNATION_LOOPS: usize = 6;
+
 /// One row of Table 1 (ω, the priors of Table 4), Table 4 (K) or Table 5 (ω, known skew).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Row {

@@ -49,10 +49,9 @@ pub struct Args {
     #[arg(long)]
     trace: bool,
     /// With --counts: stop a class's monodromy after this many consecutive new loops without a
-    /// new solution (recorded in each result file). Two-view classes have imprimitive
-    /// monodromy groups whose loops often act trivially on the blocks, so the cheap rows need
-    /// more than `monodromy::STAGNATION_LOOPS` (docs/tables/README.md).
-    #[arg(long, default_value_t = solver_gen::monodromy::STAGNATION_LOOPS)]
+    /// new solution (recorded in each result file; `solver_gen::counts::COUNTS_STAGNATION_LOOPS`,
+    /// docs/tables/README.md).
+    #[arg(long, default_value_t = solver_gen::counts::COUNTS_STAGNATION_LOOPS)]
     stagnation_loops: usize,
     /// Output format (default: markdown).
     #[arg(long, value_enum, default_value_t = Format::Markdown)]
