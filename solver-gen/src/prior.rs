@@ -113,6 +113,20 @@ impl Prior {
         }))
     }
 
+    /// Whether generic image data are consistent with a scene: the scene's degrees of freedom
+    /// (N points, M − 1 relative poses, less the global scale, and the k intrinsics) equal the
+    /// 2MN image coordinates, `3N + 6(M − 1) − 1 + k = 2MN`. Then the full system, although it
+    /// has more equations than unknowns, has finitely many solutions for generic data, and
+    /// every minimal class of the row has exactly those solutions (docs/tables/README.md §Two
+    /// views): every M = 2 row, and the M = 3 rows with N = 4, k = 1 or N = 5, k = 4. `None`
+    /// where `views` views never suffice.
+    pub fn consistent_data(&self, views: usize) -> Result<Option<bool>, Error> {
+        Ok(self.sizes(views)?.map(|s| {
+            let scene = 3 * s.points + 6 * (views - 1) + self.k() - 1;
+            scene == 2 * views * s.points
+        }))
+    }
+
     /// The known intrinsics and the value they are substituted by, as `(name, value)`;
     /// `g = f` appears as `("g", "f")` and the known skew ratio as `("s/g", "s*")`.
     pub fn substitutions(&self) -> Vec<(&'static str, &'static str)> {
@@ -282,6 +296,36 @@ mod tests {
                 signs
             );
         }
+    }
+
+    #[test]
+    fn consistent_data_rows_are_the_two_view_rows_and_the_three_view_k1_k4_rows() {
+        let all = [
+            "fguvs", "fguv0", "fgu00", "fg000", "ff000", "11000", "1g0v0", "fguv*", "110v*",
+        ];
+        let mut rows = Vec::new();
+        for name in all {
+            let p: Prior = name.parse().unwrap();
+            for views in [2, 3] {
+                if p.consistent_data(views).unwrap() == Some(true) {
+                    rows.push(format!("{name} M={views}"));
+                }
+            }
+        }
+        assert_eq!(
+            rows,
+            [
+                "fguv0 M=3",
+                "fg000 M=2",
+                "ff000 M=2",
+                "ff000 M=3",
+                "11000 M=2",
+                "1g0v0 M=2",
+                "fguv* M=3",
+                "110v* M=2",
+                "110v* M=3"
+            ]
+        );
     }
 
     #[test]
