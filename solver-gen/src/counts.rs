@@ -558,13 +558,25 @@ where
             let sizes = prior.sizes(row.views).ok().flatten();
             let min = all.iter().map(|r| r.solutions).min();
             let max = all.iter().map(|r| r.solutions).max();
-            let agree = agreement(
-                sizes.is_none(),
-                all.len(),
-                classes,
-                (min, max),
-                (published_min, published_max),
-            )
+            // With consistent data every class has the same solutions (Prior::consistent_data),
+            // so one class stands for the row, and classes that disagree refute a count.
+            let shared = prior.consistent_data(row.views).ok().flatten() == Some(true);
+            let counted = if shared && !all.is_empty() {
+                classes
+            } else {
+                all.len()
+            };
+            let agree = if shared && min != max {
+                Agreement::No
+            } else {
+                agreement(
+                    sizes.is_none(),
+                    counted,
+                    classes,
+                    (min, max),
+                    (published_min, published_max),
+                )
+            }
             .uncertified_if(certified < all.len());
             MergedRow {
                 row,

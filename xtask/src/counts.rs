@@ -16,6 +16,9 @@ pub struct Selection {
     pub views: Option<usize>,
     pub param: Option<Parametrization>,
     pub tables: Vec<u8>,
+    /// Only the first class of each row whose classes share one solution set
+    /// (`Prior::consistent_data`).
+    pub representatives: bool,
 }
 
 impl Selection {
@@ -38,7 +41,12 @@ pub fn jobs(sel: &Selection) -> Result<Vec<Job>, String> {
         let classes =
             enumeration::classes(prior, row.views, row.param()).map_err(|e| e.to_string())?;
         let n = classes.len();
-        out.extend(classes.into_iter().map(|c| Job {
+        let shared = prior
+            .consistent_data(row.views)
+            .map_err(|e| e.to_string())?
+            == Some(true);
+        let take = if sel.representatives && shared { 1 } else { n };
+        out.extend(classes.into_iter().take(take).map(|c| Job {
             row,
             class: c.index,
             kept: c.representative_kept,

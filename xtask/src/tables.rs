@@ -53,6 +53,11 @@ pub struct Args {
     /// docs/tables/README.md).
     #[arg(long, default_value_t = solver_gen::counts::COUNTS_STAGNATION_LOOPS)]
     stagnation_loops: usize,
+    /// With --counts: in the rows whose classes all have the same solutions (consistent data:
+    /// every M = 2 row, M = 3 with N = 4, k = 1 or N = 5, k = 4; `Prior::consistent_data`,
+    /// docs/tables/README.md) run only the first class; the merge takes it for the row.
+    #[arg(long)]
+    representatives: bool,
     /// Output format (default: markdown).
     #[arg(long, value_enum, default_value_t = Format::Markdown)]
     format: Format,
@@ -75,6 +80,7 @@ pub fn run(args: Args) -> Result<(), String> {
             views: args.views,
             param: args.param,
             tables: args.tables,
+            representatives: args.representatives,
         };
         return crate::counts::run_counts(
             &sel,

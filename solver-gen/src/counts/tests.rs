@@ -236,3 +236,39 @@ fn table_1_times_the_sign_symmetries_must_give_table_4() {
         "{table}"
     );
 }
+
+#[test]
+fn one_class_stands_for_a_row_with_consistent_data() {
+    // fguv0 M = 3 (Table 1) has consistent data: its first class alone completes the row, and
+    // classes that disagree refute the count.
+    let first: Vec<Job> = jobs().into_iter().take(1).collect();
+    let dir = tmp("representative");
+    let right = |job: &Job, seed| {
+        fake_solve(job, seed).map(|o| Outcome {
+            solutions: 2313,
+            certified: false,
+            ..o
+        })
+    };
+    run_shard(&first, Shard::ALL, &dir, 5, right, |_, _, _| {}).unwrap();
+    let merged = merge(&dir, classes_of).unwrap();
+    let fguv0 = merged.iter().find(|r| r.row == first[0].row).unwrap();
+    assert_eq!((fguv0.min, fguv0.max), (Some(2313), Some(2313)));
+    assert_eq!(fguv0.agree.to_string(), "yes-uncertified");
+    // fgu00 (no consistent data) stays pending with one class of eight.
+    let fgu00: Vec<Job> = jobs()
+        .into_iter()
+        .filter(|j| j.row.table == 4)
+        .take(1)
+        .collect();
+    run_shard(&fgu00, Shard::ALL, &dir, 5, right, |_, _, _| {}).unwrap();
+    let merged = merge(&dir, classes_of).unwrap();
+    let row = merged.iter().find(|r| r.row == fgu00[0].row).unwrap();
+    assert_eq!(row.agree, Agreement::Pending);
+    // A second fguv0 class with another count: the row disagrees.
+    let second: Vec<Job> = jobs().into_iter().skip(1).take(1).collect();
+    run_shard(&second, Shard::ALL, &dir, 5, fake_solve, |_, _, _| {}).unwrap();
+    let merged = merge(&dir, classes_of).unwrap();
+    let fguv0 = merged.iter().find(|r| r.row == first[0].row).unwrap();
+    assert_eq!(fguv0.agree.to_string(), "no-uncertified");
+}
