@@ -150,3 +150,34 @@ fn csv_and_markdown_have_the_same_rows() {
     assert!(md.contains("| fguv0 | 3 | 5 | 1 | 18 | 20 | 190 | 100 | 3 |"));
     assert!(md.contains("| fguv0 | 2 |  | 1 | 0 | 0 | 0 | 0 | 0 |"));
 }
+
+/// The published Table 4 agrees with `Prior::consistent_data`: every row whose classes must
+/// share one solution set has one count (min = max), and every row with several classes and
+/// one count has consistent data (docs/tables/README.md §Two views).
+#[test]
+fn published_rows_with_one_count_are_the_rows_with_consistent_data() {
+    let mut consistent = 0;
+    for r in published()
+        .unwrap()
+        .iter()
+        .filter(|r| r.table == 4 && r.min.is_some())
+    {
+        let shared = r.prior.consistent_data(r.views).unwrap() == Some(true);
+        let one_count = r.min == r.max;
+        let name = format!("{} M = {}", r.prior, r.views);
+        if shared {
+            consistent += 1;
+            assert!(
+                one_count,
+                "{name}: consistent data, but {:?} to {:?}",
+                r.min, r.max
+            );
+        } else if r.classes.is_some_and(|c| c > 1) {
+            assert!(
+                !one_count,
+                "{name}: several classes with one count, data not consistent"
+            );
+        }
+    }
+    assert_eq!(consistent, 32);
+}
