@@ -23,8 +23,8 @@
 use crate::camera::{GeometryError, ImageFrame, Intrinsics, KnownIntrinsics, Normalisation};
 use crate::cameras::{Candidate, Prior, Track};
 use crate::homotopy::{
-    duplicates, track_all, track_with, HomotopyError, ParameterPath, PathResult, PathStatus,
-    System, TrackerOptions, Workspace, C64,
+    duplicates, repair_detours, track_all, track_with, HomotopyError, ParameterPath, PathResult,
+    PathStatus, System, TrackerOptions, Workspace, C64,
 };
 use crate::metrics::reprojection_error;
 use crate::pose::{poses, Pose};
@@ -169,17 +169,21 @@ pub struct SolveOptions {
 }
 
 impl Default for SolveOptions {
-    /// Parallel, the points' own frame, and the default tracker with bent re-runs: a solve needs
-    /// the set of solutions at the target, not which start reached which, so a failed path may
-    /// be re-run along another parameter path; its endpoint is a solution (measured on fguv0:
-    /// the same-path careful re-runs rescued none of ~170 failed paths at twice the time, the
-    /// bent ones ~14 new solutions) and duplicates are dropped (docs/homotopy.md §Re-runs).
+    /// Parallel, the points' own frame, and the default tracker with re-runs along other
+    /// paths: a solve needs the set of solutions at the target, not which start reached which,
+    /// so a failed path may be re-run along another parameter path, whose endpoint is a
+    /// solution, and duplicates are dropped. The re-runs go through complex `t` on either side
+    /// of the segment (`TrackerOptions::detour`, then `repair_detours`): measured on fguv0 at a
+    /// random real target, 2273 distinct solutions of 2306 instead of 2259 with random bends,
+    /// whose endpoints were mostly solutions other paths had reached (docs/homotopy.md
+    /// §Re-runs).
     fn default() -> Self {
         SolveOptions {
             parallel: true,
             frame: None,
             tracker: TrackerOptions {
                 rerun_bend: true,
+                detour: true,
                 ..TrackerOptions::default()
             },
         }
@@ -405,7 +409,7 @@ impl<S: System, const N: usize> Solver<S, N> {
         };
         let norm = Normalisation::new(&KnownIntrinsics::default(), &frame)?;
         let path = ParameterPath::segment(self.start.parameters.clone(), target(&norm, pixels));
-        let ends = if opts.parallel {
+        let mut ends = if opts.parallel {
             track_all(&self.system, &self.start.solutions, &path, &opts.tracker)?
         } else {
             let mut ws = Workspace::new(&self.system);
@@ -416,6 +420,15 @@ impl<S: System, const N: usize> Solver<S, N> {
                 .map(|(i, s)| track_with(&self.system, &mut ws, s, &path, &opts.tracker, i as u64))
                 .collect::<Result<_, _>>()?
         };
+        if opts.tracker.detour {
+            repair_detours(
+                &self.system,
+                &self.start.solutions,
+                &path,
+                &opts.tracker,
+                &mut ends,
+            )?;
+        }
         let dup = duplicates(&ends);
         let mut report = SolveReport {
             solutions: Vec::new(),

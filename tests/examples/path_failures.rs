@@ -1,5 +1,5 @@
-//! Diagnostic (not a test) of the start data of a generated solver (fguv0, ffuv0 or fguvs, by
-//! the file's `name`): the condition and size of the start
+//! Diagnostic (not a test) of start data: of a generated solver (fguv0, ffuv0 or fguvs, by the
+//! file's `name`) or, under any other name, of the relaxation the file records (interpreted): the condition and size of the start
 //! solutions, then every start solution tracked to one random complex and one random real
 //! target, with how the paths end and the steps they need (docs/homotopy.md §fguv0 at scale).
 //!
@@ -9,13 +9,16 @@
 //! target cap (default `PREDICTOR_ERROR_TARGET`, max error 10×), `PRED=rk4` = the Runge–Kutta predictor instead of
 //! Padé, `THETA` = Newton-contraction bound of the target (`TrackerOptions::newton_theta`),
 //! `CT` = corrector tolerance, `MI` = corrector iterations, `BEND=0` = re-runs along the same
-//! path (default 1: a new bend, as `solvers::online` does), `RETRIES` = re-runs of a failed path (default `RETRIES`), `MOVE=s` = first move the start system to a random
+//! path (default 1: a new bend), `DETOUR=0` = no re-runs through complex `t` and no repair
+//! (default 1, as `solvers::online` does), `RETRIES` = re-runs of a failed path (default `RETRIES`), `MOVE=s` = first move the start system to a random
 //! complex node of modulus ~s.
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
+use solver_gen::formulation::Formulation;
 use solvers::generated::{ffuv0, fguv0, fguvs};
 use solvers::homotopy::{
-    duplicates, track_all, ParameterPath, PathStatus, Predictor, System, TrackerOptions,
+    duplicates, repair_detours, track_all, ParameterPath, PathStatus, Predictor, System,
+    TrackerOptions,
 };
 use solvers::start_data::StartData;
 use std::collections::BTreeMap;
@@ -54,18 +57,33 @@ fn main() {
         .nth(1)
         .expect("usage: path_failures FILE.ron");
     let data = StartData::load(std::path::Path::new(&path)).unwrap();
-    // The generated evaluator of the data's relaxation.
+    // The generated evaluator of the data's relaxation, or the interpreted formulation.
     match data.name.as_str() {
         "ffuv0" => run(&ffuv0::DepthEquations, data),
         "fguvs" => run(&fguvs::DepthEquations, data),
-        _ => run(&fguv0::DepthEquations, data),
+        "fguv0" => run(&fguv0::DepthEquations, data),
+        _ => {
+            let form = Formulation::new(
+                data.prior.parse().unwrap(),
+                data.views,
+                data.parametrization.parse().unwrap(),
+                data.kept.clone(),
+            )
+            .unwrap();
+            run(&form, data)
+        }
     }
 }
 
 fn run<S: System>(sys: &S, data: StartData) {
     let track = |sols: &[Vec<C64>], p0: &[C64], p1: &[C64], opts: &TrackerOptions| {
         let path = ParameterPath::segment(p0.to_vec(), p1.to_vec());
-        track_all(sys, sols, &path, opts).unwrap()
+        let mut res = track_all(sys, sols, &path, opts).unwrap();
+        if opts.detour {
+            let n = repair_detours(sys, sols, &path, opts, &mut res).unwrap();
+            println!("  repaired detours: {n}");
+        }
+        res
     };
     let (mut p0, mut sols) = (data.start_parameters_c(), data.solutions_c());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
@@ -80,6 +98,7 @@ fn run<S: System>(sys: &S, data: StartData) {
         corrector_tol: knob("CT", TrackerOptions::default().corrector_tol),
         max_corrector_iters: knob("MI", TrackerOptions::default().max_corrector_iters),
         rerun_bend: knob("BEND", 1) == 1,
+        detour: knob("DETOUR", 1) == 1,
         retries: knob("RETRIES", TrackerOptions::default().retries),
         predictor: match std::env::var("PRED").as_deref() {
             Ok("rk4") => Predictor::RungeKutta,
@@ -155,7 +174,7 @@ fn run<S: System>(sys: &S, data: StartData) {
             .collect();
         println!("  first-attempt successes, steps: {}", quantiles(first));
         println!(
-            "  successful endpoints an earlier path had reached (bent re-runs): {}",
+            "  successful endpoints an earlier path had reached (re-runs): {}",
             duplicates(&res).iter().filter(|&&d| d).count()
         );
         let conds = res.iter().filter(|r| r.is_success()).map(|r| r.condition);

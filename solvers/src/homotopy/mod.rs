@@ -54,13 +54,13 @@ pub use endgame::{
     SINGULAR_CONDITION, START_TOL,
 };
 pub use extended::{Cdd, Dd};
-pub use path::ParameterPath;
+pub use path::{ParameterPath, DETOUR};
 pub use series::{Ring, Series, SERIES_LEN};
 pub use tracker::{
-    duplicates, track, track_all, track_with, PathResult, PathStatus, Precision, Predictor,
-    TrackerOptions, CONTRACTION, CORRECTOR_TOL, DUPLICATE_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS,
-    MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS, MIN_STEP, NEWTON_THETA, PREDICTOR_ERROR_TARGET,
-    RETRIES, STALL_LEVEL,
+    duplicates, repair_detours, track, track_all, track_with, PathResult, PathStatus, Precision,
+    Predictor, TrackerOptions, CONTRACTION, CORRECTOR_TOL, DUPLICATE_TOL, INITIAL_STEP,
+    MAX_CORRECTOR_ITERS, MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS, MIN_STEP, NEWTON_THETA,
+    PREDICTOR_ERROR_TARGET, RETRIES, STALL_LEVEL,
 };
 pub use workspace::Workspace;
 

@@ -8,6 +8,13 @@
 
 use super::{Series, C64};
 
+/// Height of a detour through complex `t` ([`ParameterPath::detour`]): `|Im τ| ≤ DETOUR/4`.
+/// Far above the distance of a singularity that stops a path (condition `1e12` and more, step
+/// sizes collapsing), and well below the radius of convergence of a typical step's Taylor series
+/// (steps of ~0.007 with a target error of 1e-3 put the nearest singularities at ~0.03), so that
+/// the strip swept between the segment and the detour rarely holds another singularity.
+pub const DETOUR: f64 = 0.02;
+
 /// A (possibly bent) segment from `p₀` to `p₁` in parameter space.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterPath {
@@ -36,6 +43,29 @@ impl ParameterPath {
             target,
             bend: Some(bend),
         }
+    }
+
+    /// The straight segment taken through complex `t`: `p(t) = p₀ + τ(t)·(p₁ − p₀)` with
+    /// `τ(t) = t + i·side·DETOUR·t(1 − t)`, i.e. the bend `i·side·DETOUR·(p₁ − p₀)`; `None` for a
+    /// bent path. `side = ±1` passes every singularity of the complex `t`-line (a branch point
+    /// where two paths meet, a pole where one diverges) within `DETOUR/4` of the real segment
+    /// on that side, so one of the two sides keeps the straight segment's homotopy class
+    /// (docs/homotopy.md §Re-runs).
+    pub fn detour(&self, side: f64) -> Option<Self> {
+        if self.bend.is_some() {
+            return None;
+        }
+        let bend = self
+            .start
+            .iter()
+            .zip(&self.target)
+            .map(|(&a, &b)| (b - a) * C64::new(0.0, side * DETOUR))
+            .collect();
+        Some(ParameterPath::bent(
+            self.start.clone(),
+            self.target.clone(),
+            bend,
+        ))
     }
 
     /// The reversed path (from `p₁` to `p₀`, same curve).

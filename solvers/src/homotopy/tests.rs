@@ -263,6 +263,57 @@ fn a_real_segment_through_the_discriminant_is_rescued_by_a_rerun() {
 }
 
 #[test]
+fn detours_through_complex_t_keep_the_paths_apart() {
+    // The real segment of the previous test hits the double root at t = 3/8; both re-runs take
+    // the same side (+1) around it, so they swap consistently and still reach both roots.
+    let p0 = vec![c(1.0, 0.0), c(-1.0, 0.0)];
+    let p1 = vec![c(1.0, 0.0), c(1.0, 0.0)];
+    let starts: Vec<Vec<C64>> = quadratic_roots(p0[0], p0[1])
+        .iter()
+        .map(|&r| vec![r])
+        .collect();
+    let path = ParameterPath::segment(p0, p1.clone());
+    let detour = TrackerOptions {
+        detour: true,
+        ..TrackerOptions::default()
+    };
+    let res = track_all(&Quadratic, &starts, &path, &detour).unwrap();
+    let want = quadratic_roots(p1[0], p1[1]);
+    for r in &res {
+        assert!(r.is_success() && r.attempts == 2 && r.detour == 1, "{r:?}");
+        assert!(want.iter().any(|w| close(&r.x, &[*w], 1e-12)), "{r:?}");
+    }
+    assert!(duplicates(&res).iter().all(|d| !d), "{res:?}");
+}
+
+#[test]
+fn a_detour_on_the_wrong_side_is_repaired_by_the_other_side() {
+    // b from −1 to 1 at height Im b = 1e-3 passes just above the branch point b = −1/4: the
+    // straight segment succeeds, and the detour of side −1 (Im b down to −9e-3) passes below
+    // it, so it swaps the two roots and ends where the other path did.
+    let p0 = vec![c(1.0, 0.0), c(-1.0, 1e-3)];
+    let p1 = vec![c(1.0, 0.0), c(1.0, 1e-3)];
+    let starts: Vec<Vec<C64>> = quadratic_roots(p0[0], p0[1])
+        .iter()
+        .map(|&r| vec![r])
+        .collect();
+    let path = ParameterPath::segment(p0, p1.clone());
+    let opts = TrackerOptions::default();
+    let straight = track_all(&Quadratic, &starts, &path, &opts).unwrap();
+    assert!(straight.iter().all(|r| r.is_success() && r.attempts == 1));
+    let mut wrong = track(&Quadratic, &starts[1], &path.detour(-1.0).unwrap(), &opts).unwrap();
+    assert!(close(&wrong.x, &straight[0].x, 1e-10), "the wrong side swaps");
+    wrong.detour = -1;
+    let mut ends = vec![straight[0].clone(), wrong];
+    assert_eq!(duplicates(&ends), [false, true]);
+    let n = repair_detours(&Quadratic, &starts, &path, &opts, &mut ends).unwrap();
+    assert_eq!(n, 1);
+    assert_eq!(ends[1].detour, 1);
+    assert!(close(&ends[1].x, &straight[1].x, 1e-10), "{:?}", ends[1]);
+    assert_eq!(duplicates(&ends), [false, false]);
+}
+
+#[test]
 fn bad_input_is_a_typed_error() {
     let path = ParameterPath::segment(vec![c(1.0, 0.0)], vec![c(2.0, 0.0), c(0.0, 0.0)]);
     let err = track(

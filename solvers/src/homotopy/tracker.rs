@@ -158,6 +158,14 @@ pub struct TrackerOptions {
     /// measured on fguv0, ~130 of 2303 solutions per solve (docs/homotopy.md §Re-runs). Only
     /// where any endpoint is as good as any other (monodromy edges) may it be on.
     pub rerun_bend: bool,
+    /// Whether a re-run of a straight segment goes through complex `t` instead
+    /// ([`ParameterPath::detour`]): side `+1` on the first re-run, `−1` on the second, then
+    /// (with `rerun_bend`) random bends. Unlike a
+    /// random bend, one of the two sides keeps the segment's homotopy class, and
+    /// [`repair_detours`] tries the other side for a detoured path that ended on another path's
+    /// solution (docs/homotopy.md §Re-runs). Takes precedence over `rerun_bend` on straight
+    /// segments.
+    pub detour: bool,
     /// Seed of the re-run bends (combined with the path index: deterministic).
     pub seed: u64,
 }
@@ -182,6 +190,7 @@ impl Default for TrackerOptions {
             final_tol: endgame::FINAL_TOL,
             retries: RETRIES,
             rerun_bend: false,
+            detour: false,
             seed: 0x5eed,
         }
     }
@@ -237,6 +246,9 @@ pub struct PathResult {
     pub condition: f64,
     /// Attempts made (1 + re-runs).
     pub attempts: usize,
+    /// The side (`±1`) of the detour through complex `t` the last attempt took, `0` for none
+    /// ([`TrackerOptions::detour`]).
+    pub detour: i8,
 }
 
 impl PathResult {
@@ -258,6 +270,7 @@ impl PathResult {
             accuracy: 0.0,
             condition: 1.0,
             attempts: 1,
+            detour: 0,
         }
     }
 }
@@ -488,7 +501,7 @@ pub fn track_with<S: System + ?Sized>(
     let mut counters = Counters::default();
     let mut bend: Option<Vec<C64>> = path.bend.clone();
     let mut run_opts = opts.clone();
-    let mut attempts = 0;
+    let (mut attempts, mut side) = (0, 0i8);
     let predictor = opts.predictor.resolve(system, ws);
     let extendable = system.evaluate_value_extended(start, &path.start, &mut ws.f);
     loop {
@@ -511,12 +524,18 @@ pub fn track_with<S: System + ?Sized>(
             || status == PathStatus::AtInfinity
             || status == PathStatus::Singular && t < 1.0;
         if !retry || attempts > opts.retries {
-            return Ok(result(&hom, ws, status, t, &counters, attempts, opts));
+            let mut r = result(&hom, ws, status, t, &counters, attempts, opts);
+            r.detour = side;
+            return Ok(r);
         }
-        // Re-run more carefully, along a new random bend only where allowed
-        // (docs/homotopy.md §Re-runs).
+        // Re-run more carefully, through complex t or along a new random bend only where
+        // allowed (docs/homotopy.md §Re-runs).
         run_opts = endgame::careful(&run_opts);
-        if opts.rerun_bend {
+        if opts.detour && path.bend.is_none() && attempts <= 2 {
+            side = if attempts == 1 { 1 } else { -1 };
+            bend = path.detour(f64::from(side)).and_then(|d| d.bend);
+        } else if opts.rerun_bend {
+            side = 0;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
                 opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
             );
@@ -536,20 +555,81 @@ pub const DUPLICATE_TOL: f64 = 1e-6;
 /// ([`TrackerOptions::rerun_bend`]) a re-run may end on a solution another path reached; a solve
 /// reports each solution once.
 pub fn duplicates(results: &[PathResult]) -> Vec<bool> {
-    // Each endpoint's tolerance once, not once per pair.
-    let tol: Vec<f64> = results
+    first_arrivals(results)
         .iter()
-        .map(|r| DUPLICATE_TOL * endgame::max_abs(&r.x).max(1.0))
-        .collect();
-    let close = |i: usize, j: usize| {
-        let (a, b) = (&results[i].x, &results[j].x);
-        a.iter().zip(b).all(|(x, y)| abs1(x - y) <= tol[i])
-    };
-    let mut dup = vec![false; results.len()];
+        .map(Option::is_some)
+        .collect()
+}
+
+/// For each successful result whose endpoint an earlier one reached (within
+/// [`DUPLICATE_TOL`]), the index of that earlier, first arrival; `None` otherwise.
+fn first_arrivals(results: &[PathResult]) -> Vec<Option<usize>> {
+    // Each endpoint's tolerance once, not once per pair.
+    let tol: Vec<f64> = results.iter().map(|r| duplicate_tol(&r.x)).collect();
+    let close = |i: usize, j: usize| within(&results[i].x, &results[j].x, tol[i]);
+    let mut first: Vec<Option<usize>> = vec![None; results.len()];
     for i in (0..results.len()).filter(|&i| results[i].is_success()) {
-        dup[i] = (0..i).any(|j| !dup[j] && results[j].is_success() && close(i, j));
+        first[i] = (0..i).find(|&j| first[j].is_none() && results[j].is_success() && close(i, j));
     }
-    dup
+    first
+}
+
+/// The distance under which an endpoint near `x` is the same solution.
+fn duplicate_tol(x: &[C64]) -> f64 {
+    DUPLICATE_TOL * endgame::max_abs(x).max(1.0)
+}
+
+/// `‖a − b‖_∞ ≤ tol` (in the `|re| + |im|` modulus).
+fn within(a: &[C64], b: &[C64], tol: f64) -> bool {
+    a.iter().zip(b).all(|(x, y)| abs1(x - y) <= tol)
+}
+
+/// Where two paths along the straight segment `path` ended on one solution and one of them had
+/// been re-run through complex `t` ([`TrackerOptions::detour`]), re-tracks that one (carefully,
+/// once) along the detour of the other side, and keeps the new endpoint if it is a solution no
+/// other path reached. The side that keeps the segment's homotopy class gives the solution the
+/// straight segment leads to, so a detour on the wrong side costs one path, not a solution
+/// (docs/homotopy.md §Re-runs). Returns the number of paths repaired.
+pub fn repair_detours<S: System + ?Sized, V: AsRef<[C64]> + Sync>(
+    system: &S,
+    starts: &[V],
+    path: &ParameterPath,
+    opts: &TrackerOptions,
+    results: &mut [PathResult],
+) -> Result<usize, HomotopyError> {
+    let once = TrackerOptions {
+        retries: 0,
+        ..endgame::careful(opts)
+    };
+    let mut ws = Workspace::new(system);
+    let mut repaired = 0;
+    for (i, first) in first_arrivals(results).into_iter().enumerate() {
+        let Some(j) = first else { continue };
+        let Some(k) = [i, j].into_iter().find(|&k| results[k].detour != 0) else {
+            continue;
+        };
+        let Some(other) = path.detour(-f64::from(results[k].detour)) else {
+            continue;
+        };
+        let mut r = track_with(system, &mut ws, starts[k].as_ref(), &other, &once, k as u64)?;
+        let tol = duplicate_tol(&r.x);
+        let new = r.is_success()
+            && results
+                .iter()
+                .enumerate()
+                .all(|(m, e)| m == k || !e.is_success() || !within(&r.x, &e.x, tol));
+        if !new {
+            continue;
+        }
+        let old = &results[k];
+        r.detour = -old.detour;
+        r.steps += old.steps;
+        r.rejected += old.rejected;
+        r.attempts += old.attempts;
+        results[k] = r;
+        repaired += 1;
+    }
+    Ok(repaired)
 }
 
 /// A random complex bend of size [`endgame::BEND_SCALE`] relative to the path length.
@@ -592,6 +672,7 @@ fn result<S: System + ?Sized>(
         accuracy,
         condition,
         attempts,
+        detour: 0,
     }
 }
 
