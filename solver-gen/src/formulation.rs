@@ -320,6 +320,18 @@ impl Formulation {
             (i, p) => Some(self.k + self.points - 1 + (i - 1) * self.points + p),
         }
     }
+    /// The depth indices of each view `j ≥ 2` (0-based `1..M`): every `d_{1,j}` equation is a
+    /// difference of quadratic forms in view 1's and view `j`'s depths, so negating all of view
+    /// `j`'s depths maps solutions to solutions (the mirror images behind camera `j`).
+    pub fn depth_sign_symmetries(&self) -> Vec<Vec<usize>> {
+        (1..self.views)
+            .map(|view| {
+                (0..self.points)
+                    .filter_map(|p| self.depth_index(view, p))
+                    .collect()
+            })
+            .collect()
+    }
     /// Parameter index of coordinate `coord` (0 = x, 1 = y) of point `point` in view `view`.
     pub fn point_param_index(&self, view: usize, point: usize, coord: usize) -> usize {
         (2 * view + coord) * self.points + point

@@ -97,6 +97,13 @@ pub struct MonodromyOptions {
     pub node_sampler: Option<NodeSampler>,
     /// Called after each batch (e.g. to print progress); `None`: silent.
     pub progress: Option<ProgressHook>,
+    /// Sign symmetries to count solutions up to: index sets `S` such that negating `x_S` maps
+    /// solutions to solutions, e.g. all depths of one view `j ≥ 2` (the `d_{1,j}` equations are
+    /// invariant under `λ_j → −λ_j`). Every found solution is stored with the first entry of
+    /// each set in the right half-plane, so a path that jumps to a mirrored component adds
+    /// nothing (docs/tables/README.md). Empty: solutions are counted as they are. Only for
+    /// counts: start data must keep the solutions of one component.
+    pub sign_symmetries: Vec<Vec<usize>>,
     /// Called after each batch that grew the solution set at the base node, with the state so
     /// far (e.g. to save it, so an interrupted run loses no solution and resumes with
     /// [`Monodromy::from_solutions`]); `None`: nothing is saved before the end.
@@ -112,6 +119,7 @@ impl std::fmt::Debug for MonodromyOptions {
             .field("dedup_tol", &self.dedup_tol)
             .field("seed", &self.seed)
             .field("tracker", &self.tracker)
+            .field("sign_symmetries", &self.sign_symmetries)
             .field("node_sampler", &self.node_sampler.is_some())
             .field("progress", &self.progress.is_some())
             .field("checkpoint", &self.checkpoint.is_some())
@@ -132,6 +140,7 @@ impl Default for MonodromyOptions {
                 ..TrackerOptions::default()
             },
             node_sampler: None,
+            sign_symmetries: Vec::new(),
             progress: None,
             checkpoint: None,
         }
@@ -232,6 +241,22 @@ pub fn relative_distance(x: &[C64], y: &[C64]) -> f64 {
         .map(|(a, b)| (a - b).norm())
         .fold(0.0, f64::max)
         / scale(y)
+}
+
+/// `x` with each sign-symmetry set negated where needed to put its first entry in the right
+/// half-plane (`Re > 0`, or `Re = 0` and `Im ≥ 0`): one representative per mirror image
+/// ([`MonodromyOptions::sign_symmetries`]).
+fn canonical(symmetries: &[Vec<usize>], mut x: Vec<C64>) -> Vec<C64> {
+    for set in symmetries {
+        let Some(&first) = set.first() else { continue };
+        let z = x[first];
+        if z.re < 0.0 || (z.re == 0.0 && z.im < 0.0) {
+            for &i in set {
+                x[i] = -x[i];
+            }
+        }
+    }
+    x
 }
 
 /// A key for range queries: the real part of a random linear functional `c·x`.
@@ -425,7 +450,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         let node_b = sample(opts, p0, &mut rng);
         let mut a = SolutionSet::new(n, opts.dedup_tol, opts.seed);
         for x in known {
-            a.insert(x.clone());
+            a.insert(canonical(&opts.sign_symmetries, x.clone()));
         }
         let mut m = Monodromy {
             sys,
@@ -512,9 +537,9 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                     };
                     self.failures[k] += 1;
                 } else if task.forward {
-                    self.g.b.insert(r.x);
+                    self.g.b.insert(canonical(&self.opts.sign_symmetries, r.x));
                 } else {
-                    self.g.a.insert(r.x);
+                    self.g.a.insert(canonical(&self.opts.sign_symmetries, r.x));
                 }
             }
             if let Some(hook) = &self.opts.progress {

@@ -166,3 +166,57 @@ fn two_view_classes_share_the_full_systems_solutions() {
         }
     }
 }
+
+/// Negating all depths of a view `j ≥ 2` maps solutions to solutions (each `d_{1,j}` is even
+/// in view `j`'s depths), and monodromy counting up to these flips keeps the count of the
+/// seed's component (which holds no mirror pair) while a set with its mirror images added
+/// collapses to it.
+#[test]
+fn counting_up_to_depth_flips_keeps_one_component() {
+    use num_complex::Complex64 as C64;
+    use rand::SeedableRng;
+    use solver_gen::monodromy::Monodromy;
+    let form = Formulation::dropping(
+        "11000".parse().unwrap(),
+        2,
+        Parametrization::Omega,
+        &["d12_45"],
+    )
+    .unwrap();
+    let flips = form.depth_sign_symmetries();
+    assert_eq!(flips, vec![(4..9).collect::<Vec<_>>()]);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let pair = solver_gen::synthetic::pair::<C64, _>(&form, &mut rng);
+    let mut f = vec![C64::new(0.0, 0.0); form.nvars()];
+    let mut mirror = pair.x.clone();
+    for &i in &flips[0] {
+        mirror[i] = -mirror[i];
+    }
+    form.evaluate(&mirror, &pair.p, &mut f, None, None);
+    assert!(f.iter().all(|r| r.norm() < 1e-10), "{f:?}");
+    let opts = MonodromyOptions {
+        seed: 1,
+        sign_symmetries: flips.clone(),
+        ..Default::default()
+    };
+    let (res, _) = solve_formulation(&form, &opts, false).unwrap();
+    assert_eq!(res.solutions.len(), 20);
+    let mut both = res.solutions.clone();
+    both.extend(res.solutions.iter().map(|x| {
+        let mut y = x.clone();
+        for &i in &flips[0] {
+            y[i] = -y[i];
+        }
+        y
+    }));
+    let plain =
+        Monodromy::from_solutions(&form, &res.parameters, &both, &MonodromyOptions::default())
+            .unwrap();
+    assert_eq!(
+        plain.len(),
+        40,
+        "without the symmetry the mirrors are new solutions"
+    );
+    let quotient = Monodromy::from_solutions(&form, &res.parameters, &both, &opts).unwrap();
+    assert_eq!(quotient.len(), 20);
+}
