@@ -302,7 +302,10 @@ fn a_detour_on_the_wrong_side_is_repaired_by_the_other_side() {
     let straight = track_all(&Quadratic, &starts, &path, &opts).unwrap();
     assert!(straight.iter().all(|r| r.is_success() && r.attempts == 1));
     let mut wrong = track(&Quadratic, &starts[1], &path.detour(-1.0).unwrap(), &opts).unwrap();
-    assert!(close(&wrong.x, &straight[0].x, 1e-10), "the wrong side swaps");
+    assert!(
+        close(&wrong.x, &straight[0].x, 1e-10),
+        "the wrong side swaps"
+    );
     wrong.detour = -1;
     let mut ends = vec![straight[0].clone(), wrong];
     assert_eq!(duplicates(&ends), [false, true]);
