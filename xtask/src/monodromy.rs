@@ -127,9 +127,10 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save {
         // Uncertified: save the node with more solutions (MonodromyResult::based_at_larger_fibre).
-        let based = match trace {
-            Some(_) => result.clone(),
-            None => result.clone().based_at_larger_fibre(),
+        let based = if trace.is_some() {
+            result.clone()
+        } else {
+            result.clone().based_at_larger_fibre()
         };
         let data = start_data(&form, &dropped, seed, &based, trace.as_ref());
         crate::generate::save_start_data(&data, path)?;

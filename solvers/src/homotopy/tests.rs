@@ -235,17 +235,23 @@ fn a_double_root_at_the_end_is_declared_singular() {
     }
 }
 
+/// `a = 1`, `b` from `−1 + i·h` to `1 + i·h`: the segment passes the branch point `b = −1/4` of
+/// [`Quadratic`] at height `h` (through it for `h = 0`). The start roots, the path and `p₁`.
+fn quadratic_segment(h: f64) -> (Vec<Vec<C64>>, ParameterPath, Vec<C64>) {
+    let p0 = vec![c(1.0, 0.0), c(-1.0, h)];
+    let p1 = vec![c(1.0, 0.0), c(1.0, h)];
+    let starts = quadratic_roots(p0[0], p0[1])
+        .iter()
+        .map(|&r| vec![r])
+        .collect();
+    (starts, ParameterPath::segment(p0, p1.clone()), p1)
+}
+
 #[test]
 fn a_real_segment_through_the_discriminant_is_rescued_by_a_rerun() {
     // Real a from 1 to 1 along b ∈ [−1, 1] crosses 1 + 4ab = 0 at b = −1/4: the straight path
     // hits the double root at t = 3/8; the re-run's complex bend goes around it.
-    let p0 = vec![c(1.0, 0.0), c(-1.0, 0.0)];
-    let p1 = vec![c(1.0, 0.0), c(1.0, 0.0)];
-    let starts: Vec<Vec<C64>> = quadratic_roots(p0[0], p0[1])
-        .iter()
-        .map(|&r| vec![r])
-        .collect();
-    let path = ParameterPath::segment(p0, p1.clone());
+    let (starts, path, p1) = quadratic_segment(0.0);
     let bent = TrackerOptions {
         rerun_bend: true,
         ..TrackerOptions::default()
@@ -266,13 +272,7 @@ fn a_real_segment_through_the_discriminant_is_rescued_by_a_rerun() {
 fn detours_through_complex_t_keep_the_paths_apart() {
     // The real segment of the previous test hits the double root at t = 3/8; both re-runs take
     // the same side (+1) around it, so they swap consistently and still reach both roots.
-    let p0 = vec![c(1.0, 0.0), c(-1.0, 0.0)];
-    let p1 = vec![c(1.0, 0.0), c(1.0, 0.0)];
-    let starts: Vec<Vec<C64>> = quadratic_roots(p0[0], p0[1])
-        .iter()
-        .map(|&r| vec![r])
-        .collect();
-    let path = ParameterPath::segment(p0, p1.clone());
+    let (starts, path, p1) = quadratic_segment(0.0);
     let detour = TrackerOptions {
         detour: true,
         ..TrackerOptions::default()
@@ -291,13 +291,7 @@ fn a_detour_on_the_wrong_side_is_repaired_by_the_other_side() {
     // b from −1 to 1 at height Im b = 1e-3 passes just above the branch point b = −1/4: the
     // straight segment succeeds, and the detour of side −1 (Im b down to −9e-3) passes below
     // it, so it swaps the two roots and ends where the other path did.
-    let p0 = vec![c(1.0, 0.0), c(-1.0, 1e-3)];
-    let p1 = vec![c(1.0, 0.0), c(1.0, 1e-3)];
-    let starts: Vec<Vec<C64>> = quadratic_roots(p0[0], p0[1])
-        .iter()
-        .map(|&r| vec![r])
-        .collect();
-    let path = ParameterPath::segment(p0, p1.clone());
+    let (starts, path, _) = quadratic_segment(1e-3);
     let opts = TrackerOptions::default();
     let straight = track_all(&Quadratic, &starts, &path, &opts).unwrap();
     assert!(straight.iter().all(|r| r.is_success() && r.attempts == 1));
