@@ -27,6 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use solvers::homotopy::{
     track_with, ParameterPath, PathResult, PathStatus, System, TrackerOptions, Workspace, C64,
+    SINGULAR_CONDITION_AT_NODES,
 };
 use std::cmp::Ordering;
 use std::collections::BTreeSet;
@@ -88,7 +89,8 @@ pub struct MonodromyOptions {
     pub seed: u64,
     /// Tracker settings of every edge. The default re-runs failed paths along new random bends
     /// (`rerun_bend`): an edge's endpoints need only be solutions at its target node, not a
-    /// bijection with its starts.
+    /// bijection with its starts; and accepts endpoints up to
+    /// [`SINGULAR_CONDITION_AT_NODES`] (nodes are generic).
     pub tracker: TrackerOptions,
     /// How random nodes (node `B` and the nodes the edges bend through) are drawn; `None`:
     /// [`random_node`]. A problem-specific sampler (the parameters of another random complex
@@ -97,13 +99,6 @@ pub struct MonodromyOptions {
     pub node_sampler: Option<NodeSampler>,
     /// Called after each batch (e.g. to print progress); `None`: silent.
     pub progress: Option<ProgressHook>,
-    /// Sign symmetries to count solutions up to: index sets `S` such that negating `x_S` maps
-    /// solutions to solutions, e.g. all depths of one view `j ≥ 2` (the `d_{1,j}` equations are
-    /// invariant under `λ_j → −λ_j`). Every found solution is stored with the first entry of
-    /// each set in the right half-plane, so a path that jumps to a mirrored component adds
-    /// nothing (docs/tables/README.md). Empty: solutions are counted as they are. Only for
-    /// counts: start data must keep the solutions of one component.
-    pub sign_symmetries: Vec<Vec<usize>>,
     /// Called after each batch that grew the solution set at the base node, with the state so
     /// far (e.g. to save it, so an interrupted run loses no solution and resumes with
     /// [`Monodromy::from_solutions`]); `None`: nothing is saved before the end.
@@ -119,7 +114,6 @@ impl std::fmt::Debug for MonodromyOptions {
             .field("dedup_tol", &self.dedup_tol)
             .field("seed", &self.seed)
             .field("tracker", &self.tracker)
-            .field("sign_symmetries", &self.sign_symmetries)
             .field("node_sampler", &self.node_sampler.is_some())
             .field("progress", &self.progress.is_some())
             .field("checkpoint", &self.checkpoint.is_some())
@@ -137,10 +131,10 @@ impl Default for MonodromyOptions {
             seed: 1,
             tracker: TrackerOptions {
                 rerun_bend: true,
+                singular_condition: SINGULAR_CONDITION_AT_NODES,
                 ..TrackerOptions::default()
             },
             node_sampler: None,
-            sign_symmetries: Vec::new(),
             progress: None,
             checkpoint: None,
         }
@@ -241,22 +235,6 @@ pub fn relative_distance(x: &[C64], y: &[C64]) -> f64 {
         .map(|(a, b)| (a - b).norm())
         .fold(0.0, f64::max)
         / scale(y)
-}
-
-/// `x` with each sign-symmetry set negated where needed to put its first entry in the right
-/// half-plane (`Re > 0`, or `Re = 0` and `Im ≥ 0`): one representative per mirror image
-/// ([`MonodromyOptions::sign_symmetries`]).
-fn canonical(symmetries: &[Vec<usize>], mut x: Vec<C64>) -> Vec<C64> {
-    for set in symmetries {
-        let Some(&first) = set.first() else { continue };
-        let z = x[first];
-        if z.re < 0.0 || (z.re == 0.0 && z.im < 0.0) {
-            for &i in set {
-                x[i] = -x[i];
-            }
-        }
-    }
-    x
 }
 
 /// A key for range queries: the real part of a random linear functional `c·x`.
@@ -450,7 +428,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         let node_b = sample(opts, p0, &mut rng);
         let mut a = SolutionSet::new(n, opts.dedup_tol, opts.seed);
         for x in known {
-            a.insert(canonical(&opts.sign_symmetries, x.clone()));
+            a.insert(x.clone());
         }
         let mut m = Monodromy {
             sys,
@@ -537,9 +515,9 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                     };
                     self.failures[k] += 1;
                 } else if task.forward {
-                    self.g.b.insert(canonical(&self.opts.sign_symmetries, r.x));
+                    self.g.b.insert(r.x);
                 } else {
-                    self.g.a.insert(canonical(&self.opts.sign_symmetries, r.x));
+                    self.g.a.insert(r.x);
                 }
             }
             if let Some(hook) = &self.opts.progress {

@@ -4,7 +4,21 @@ use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{relative_distance, MonodromyOptions};
 use solver_gen::trace_test::solve_formulation;
 
+type C64 = num_complex::Complex64;
+
 fn count(prior: &str, views: usize, param: Parametrization, drop: &[&str], seed: u64) -> usize {
+    solve(prior, views, param, drop, seed).2.len()
+}
+
+/// The formulation and the solutions monodromy finds, each checked to solve the system, no two
+/// coinciding.
+fn solve(
+    prior: &str,
+    views: usize,
+    param: Parametrization,
+    drop: &[&str],
+    seed: u64,
+) -> (Formulation, Vec<C64>, Vec<Vec<C64>>) {
     let form = Formulation::dropping(prior.parse().unwrap(), views, param, drop).unwrap();
     let opts = MonodromyOptions {
         seed,
@@ -22,7 +36,7 @@ fn count(prior: &str, views: usize, param: Parametrization, drop: &[&str], seed:
         t.elapsed()
     );
     // Every solution solves the system and no two coincide.
-    let mut f = vec![num_complex::Complex64::new(0.0, 0.0); form.nvars()];
+    let mut f = vec![C64::new(0.0, 0.0); form.nvars()];
     for (i, x) in res.solutions.iter().enumerate() {
         form.evaluate(x, &res.parameters, &mut f, None, None);
         assert!(f.iter().all(|r| r.norm() < 1e-8), "residual {f:?}");
@@ -30,16 +44,43 @@ fn count(prior: &str, views: usize, param: Parametrization, drop: &[&str], seed:
             assert!(relative_distance(x, y) > 1e-6);
         }
     }
-    res.solutions.len()
+    (form, res.parameters, res.solutions)
 }
 
+/// For each non-empty product of the depth flips of views 2, …, M
+/// ([`Formulation::depth_sign_symmetries`]), how many mirrored solutions are in the set. Every
+/// mirror image is checked to solve the system too.
+fn mirrors_found(form: &Formulation, p: &[C64], solutions: &[Vec<C64>]) -> Vec<usize> {
+    let flips = form.depth_sign_symmetries();
+    let mut f = vec![C64::new(0.0, 0.0); form.nvars()];
+    (1..1usize << flips.len())
+        .map(|mask| {
+            solutions
+                .iter()
+                .filter(|x| {
+                    let mut y = (*x).clone();
+                    for (j, set) in flips.iter().enumerate() {
+                        if mask >> j & 1 == 1 {
+                            set.iter().for_each(|&i| y[i] = -y[i]);
+                        }
+                    }
+                    form.evaluate(&y, p, &mut f, None, None);
+                    assert!(f.iter().all(|r| r.norm() < 1e-8), "mirror residual {f:?}");
+                    solutions.iter().any(|z| relative_distance(&y, z) <= 1e-6)
+                })
+                .count()
+        })
+        .collect()
+}
+
+/// Also: the mirror images behind camera 2 (all its depths negated) solve the system too but
+/// form another component, which monodromy from the seed never reaches.
 #[test]
 fn calibrated_two_views_five_points_has_20_solutions_for_two_seeds() {
     for seed in [1, 2] {
-        assert_eq!(
-            count("11000", 2, Parametrization::Omega, &["d12_45"], seed),
-            20
-        );
+        let (form, p, solutions) = solve("11000", 2, Parametrization::Omega, &["d12_45"], seed);
+        assert_eq!(solutions.len(), 20);
+        assert_eq!(mirrors_found(&form, &p, &solutions), [0]);
     }
     assert_eq!(
         count("11000", 2, Parametrization::Omega, &["d12_13"], 3),
@@ -47,12 +88,17 @@ fn calibrated_two_views_five_points_has_20_solutions_for_two_seeds() {
     );
 }
 
+/// SM §9: "640 = 2 × 320 solutions and a two-way symmetry that sends λ_2p → −λ_2p". The
+/// component monodromy saturates is closed under one product of view flips and disjoint from
+/// its other images (the mirror components a path jump can reach, docs/tables/README.md), so
+/// counting "up to depth flips" would halve the count (320): the counts are plain.
 #[test]
 fn calibrated_three_views_four_points_has_640_solutions() {
-    assert_eq!(
-        count("11000", 3, Parametrization::Omega, &["d12_12"], 1),
-        640
-    );
+    let (form, p, solutions) = solve("11000", 3, Parametrization::Omega, &["d12_12"], 1);
+    assert_eq!(solutions.len(), 640);
+    let mut mirrors = mirrors_found(&form, &p, &solutions);
+    mirrors.sort_unstable();
+    assert_eq!(mirrors, [0, 0, 640], "flips of views 2, 3 and both");
 }
 
 #[test]
@@ -165,58 +211,4 @@ fn two_view_classes_share_the_full_systems_solutions() {
             }
         }
     }
-}
-
-/// Negating all depths of a view `j ≥ 2` maps solutions to solutions (each `d_{1,j}` is even
-/// in view `j`'s depths), and monodromy counting up to these flips keeps the count of the
-/// seed's component (which holds no mirror pair) while a set with its mirror images added
-/// collapses to it.
-#[test]
-fn counting_up_to_depth_flips_keeps_one_component() {
-    use num_complex::Complex64 as C64;
-    use rand::SeedableRng;
-    use solver_gen::monodromy::Monodromy;
-    let form = Formulation::dropping(
-        "11000".parse().unwrap(),
-        2,
-        Parametrization::Omega,
-        &["d12_45"],
-    )
-    .unwrap();
-    let flips = form.depth_sign_symmetries();
-    assert_eq!(flips, vec![(4..9).collect::<Vec<_>>()]);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-    let pair = solver_gen::synthetic::pair::<C64, _>(&form, &mut rng);
-    let mut f = vec![C64::new(0.0, 0.0); form.nvars()];
-    let mut mirror = pair.x.clone();
-    for &i in &flips[0] {
-        mirror[i] = -mirror[i];
-    }
-    form.evaluate(&mirror, &pair.p, &mut f, None, None);
-    assert!(f.iter().all(|r| r.norm() < 1e-10), "{f:?}");
-    let opts = MonodromyOptions {
-        seed: 1,
-        sign_symmetries: flips.clone(),
-        ..Default::default()
-    };
-    let (res, _) = solve_formulation(&form, &opts, false).unwrap();
-    assert_eq!(res.solutions.len(), 20);
-    let mut both = res.solutions.clone();
-    both.extend(res.solutions.iter().map(|x| {
-        let mut y = x.clone();
-        for &i in &flips[0] {
-            y[i] = -y[i];
-        }
-        y
-    }));
-    let plain =
-        Monodromy::from_solutions(&form, &res.parameters, &both, &MonodromyOptions::default())
-            .unwrap();
-    assert_eq!(
-        plain.len(),
-        40,
-        "without the symmetry the mirrors are new solutions"
-    );
-    let quotient = Monodromy::from_solutions(&form, &res.parameters, &both, &opts).unwrap();
-    assert_eq!(quotient.len(), 20);
 }

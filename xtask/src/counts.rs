@@ -71,7 +71,6 @@ fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<O
     let opts = MonodromyOptions {
         seed,
         stagnation_loops,
-        sign_symmetries: form.depth_sign_symmetries(),
         ..Default::default()
     };
     let (result, report) = crate::generate::solve(&form, &opts, trace)?;

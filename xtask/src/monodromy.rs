@@ -47,6 +47,10 @@ pub struct MonodromyArgs {
     /// large class, docs/homotopy.md §fguv0 at scale).
     #[arg(long, default_value_t = solver_gen::monodromy::STAGNATION_LOOPS)]
     pub stagnation_loops: usize,
+    /// Scaled condition above which an endpoint counts as singular (default
+    /// `solvers::homotopy::SINGULAR_CONDITION_AT_NODES`).
+    #[arg(long, default_value_t = solvers::homotopy::SINGULAR_CONDITION_AT_NODES)]
+    pub singular_condition: f64,
     /// Extend the run saved in this start-data file (same relaxation): its solutions at its
     /// base node are the start, and new loops drawn from `--seed` look for more. The saved
     /// file (`--save`) keeps the earlier file's seed and records the union.
@@ -103,6 +107,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             .map(|path| crate::generate::checkpointer(&form, &dropped, seed, &args.prior, path)),
         tracker: solvers::homotopy::TrackerOptions {
             max_steps: args.max_steps,
+            singular_condition: args.singular_condition,
             predictor: match args.predictor.as_str() {
                 "rk4" => Predictor::RungeKutta,
                 _ => Predictor::Pade,

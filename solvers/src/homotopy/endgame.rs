@@ -25,6 +25,17 @@ pub const AT_INFINITY_NORM: f64 = 1e8;
 /// `1.1e-16` a condition of `1e10` leaves at most six correct relative digits, too few to tell a
 /// root from a near-collision.
 pub const SINGULAR_CONDITION: f64 = 1e10;
+/// Scaled condition above which an endpoint at *generic complex* parameters (the nodes of
+/// monodromy) counts as singular, in place of [`SINGULAR_CONDITION`]. There every solution is
+/// regular: an endpoint rejected is a solution lost, not a degeneracy detected. Endpoints are
+/// refined with double-double residuals, so Newton with the f64 Jacobian contracts at the rate
+/// `≈ κ·ε` and reaches [`FINAL_TOL`] while `κ·ε ≪ 1`: at `1e14`, `κ·ε ≈ 1e-2`, well inside the
+/// contraction factor `0.25` the refinement demands, while a point of a singular component
+/// (Newton converging linearly at a rate near ½, or not at all) still fails it. Test
+/// `roots_with_condition_1e12_are_resolved_with_extended_residuals`; measured on fguv0
+/// (docs/homotopy.md §Ill-conditioned solutions): with `1e10`, seven of the 2313 solutions were
+/// never accepted in five runs, a resumed run with `1e14` found five of them in one loop.
+pub const SINGULAR_CONDITION_AT_NODES: f64 = 1e14;
 /// Relative Newton tolerance of the refinement at `t = 1` (and of the start check): a few ulps
 /// times a moderate condition number.
 pub const FINAL_TOL: f64 = 1e-13;

@@ -51,7 +51,7 @@ mod workspace;
 
 pub use endgame::{
     AT_INFINITY_NORM, BEND_SCALE, ENDGAME_ZONE, FINAL_ITERS, FINAL_TOL, NEWTON_FLOOR,
-    SINGULAR_CONDITION, START_TOL,
+    SINGULAR_CONDITION, SINGULAR_CONDITION_AT_NODES, START_TOL,
 };
 pub use extended::{Cdd, Dd};
 pub use path::{ParameterPath, DETOUR};

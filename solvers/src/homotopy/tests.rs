@@ -348,19 +348,30 @@ fn duplicates_marks_repeated_successful_endpoints_once() {
     assert_eq!(duplicates(&res), [false, false, true, false, false]);
 }
 
-/// `F(x; p) = A·(x∘x) − p` with `A = [[1, 1], [1, 1 + δ]]`, `δ = 1e-9`: condition
-/// `κ ≈ 4e9`, under `SINGULAR_CONDITION`, but the rounding error `~ε` of an f64 residual (the
-/// squares are inexact) is magnified by `A⁻¹` to corrections of `~1e-6`, above the corrector's
-/// tolerance.
-struct IllConditioned;
-
-const DELTA: f64 = 1e-9;
+/// `F(x; p) = A·(x∘x) − p` with `A = [[1, 1], [1, 1 + δ]]`: condition `κ ≈ 4/δ`. With
+/// `δ = 1e-9` (`κ ≈ 4e9`, under `SINGULAR_CONDITION`) the rounding error `~ε` of an f64 residual
+/// (the squares are inexact) is magnified by `A⁻¹` to corrections of `~1e-6`, above the
+/// corrector's tolerance.
+struct IllConditioned {
+    delta: f64,
+}
 
 impl IllConditioned {
-    fn value<T: Ring>(x: &[T], p: &[T], f: &mut [T]) {
+    fn value<T: Ring>(&self, x: &[T], p: &[T], f: &mut [T]) {
         let (a, b) = (x[0] * x[0], x[1] * x[1]);
         f[0] = a + b - p[0];
-        f[1] = a + b * (1.0 + DELTA) - p[1];
+        f[1] = a + b * (1.0 + self.delta) - p[1];
+    }
+
+    /// The path from `x₀` to `p₁ = A·y₁`, `y₁ = (1/4, 1/2)` (`A⁻¹p(t)` runs along a segment
+    /// that avoids 0 in both components), and `y₁`.
+    fn path_to_quarter_half(&self, x0: [C64; 2]) -> (ParameterPath, [C64; 2]) {
+        let (x0d, mut p0) = (x0.map(Cdd::from), [Cdd::default(); 2]);
+        self.value(&x0d, &[Cdd::default(); 2], &mut p0);
+        let y1 = [c(0.25, 0.0), c(0.5, 0.0)];
+        let p1 = vec![y1[0] + y1[1], y1[0] + y1[1] * (1.0 + self.delta)];
+        let path = ParameterPath::segment(p0.map(|z| z.to_c64()).to_vec(), p1);
+        (path, y1)
     }
 }
 
@@ -372,12 +383,12 @@ impl System for IllConditioned {
         2
     }
     fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
-        Self::value(x, p, f);
+        self.value(x, p, f);
         let (a, b) = (x[0] * 2.0, x[1] * 2.0);
-        jac.copy_from_slice(&[a, b, a, b * (1.0 + DELTA)]);
+        jac.copy_from_slice(&[a, b, a, b * (1.0 + self.delta)]);
     }
     fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
-        Self::value(x, p, f);
+        self.value(x, p, f);
     }
     fn evaluate_dp(&self, _x: &[C64], _p: &[C64], dp: &[C64], out: &mut [C64]) {
         out[0] = -dp[0];
@@ -386,37 +397,37 @@ impl System for IllConditioned {
     fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {
         let (x, p) = ([x[0], x[1]].map(Cdd::from), [p[0], p[1]].map(Cdd::from));
         let mut v = [Cdd::default(); 2];
-        Self::value(&x, &p, &mut v);
+        self.value(&x, &p, &mut v);
         f[0] = v[0].to_c64();
         f[1] = v[1].to_c64();
         true
     }
 }
 
-/// The path of `A·(x∘x) = p(t)` from `x₀` to `p₁ = A·y₁`, `y₁ = (1/4, 1/2)` (`p₁` is exact in
-/// f64; `A⁻¹p(t)` runs along a segment that avoids 0 in both components). With f64 residuals
-/// the endpoint stops at the rounding floor, `κ·ε ≈ 1e-7`, away from the root; with
-/// double-double residuals Newton reaches it to a few ulps (docs/homotopy.md §Extended
-/// precision).
+/// Distance of an endpoint from the root `y₁` of `x∘x = y₁`.
+fn error_to(x: &[C64], y1: &[C64; 2]) -> f64 {
+    (0..2)
+        .map(|i| (x[i] * x[i] - y1[i]).norm())
+        .fold(0.0, f64::max)
+}
+
+/// `δ = 1e-9`: with f64 residuals the endpoint stops at the rounding floor, `κ·ε ≈ 1e-7`, away
+/// from the root; with double-double residuals Newton reaches it to a few ulps
+/// (docs/homotopy.md §Extended precision).
 #[test]
 fn extended_residuals_reach_roots_below_the_f64_rounding_floor() {
+    let sys = IllConditioned { delta: 1e-9 };
     let x0 = [c(0.3, -0.8), c(1.1, 0.4)];
-    let (x0d, mut p0) = (x0.map(Cdd::from), [Cdd::default(); 2]);
-    IllConditioned::value(&x0d, &[Cdd::default(); 2], &mut p0);
-    let y1 = [c(0.25, 0.0), c(0.5, 0.0)];
-    let p1 = vec![y1[0] + y1[1], y1[0] + y1[1] * (1.0 + DELTA)];
-    let path = ParameterPath::segment(p0.map(|z| z.to_c64()).to_vec(), p1);
+    let (path, y1) = sys.path_to_quarter_half(x0);
     let error = |precision| {
         let opts = TrackerOptions {
             precision,
             ..TrackerOptions::default()
         };
-        let r = track(&IllConditioned, &x0, &path, &opts).unwrap();
+        let r = track(&sys, &x0, &path, &opts).unwrap();
         assert!(r.is_success(), "{precision:?}: {r:?}");
         assert!(r.condition > 1e9 && r.condition < SINGULAR_CONDITION);
-        (0..2)
-            .map(|i| (r.x[i] * r.x[i] - y1[i]).norm())
-            .fold(0.0, f64::max)
+        error_to(&r.x, &y1)
     };
     let (double, adaptive) = (error(Precision::Double), error(Precision::Adaptive));
     assert!(double > 1e-12, "f64 residuals reached {double:.1e}");
@@ -424,4 +435,28 @@ fn extended_residuals_reach_roots_below_the_f64_rounding_floor() {
         adaptive < 1e-14,
         "double-double residuals reached {adaptive:.1e}"
     );
+}
+
+/// `δ = 2⁻⁴⁰` (`κ ≈ 4e12`): a regular root, resolved to a few ulps with double-double
+/// residuals, that the online threshold `SINGULAR_CONDITION` (1e10) calls singular and the
+/// threshold at generic nodes `SINGULAR_CONDITION_AT_NODES` (1e14) accepts. (`1 + δ` and the
+/// dyadic start make `p₀` exact in f64: a rounded `p₀` would move the start root by `κ·ε`.)
+#[test]
+fn roots_with_condition_1e12_are_resolved_with_extended_residuals() {
+    let sys = IllConditioned {
+        delta: (-40f64).exp2(),
+    };
+    let x0 = [c(0.25, -0.75), c(1.125, 0.375)];
+    let (path, y1) = sys.path_to_quarter_half(x0);
+    let online = track(&sys, &x0, &path, &TrackerOptions::default()).unwrap();
+    assert_eq!(online.status, PathStatus::Singular);
+    let opts = TrackerOptions {
+        singular_condition: SINGULAR_CONDITION_AT_NODES,
+        ..TrackerOptions::default()
+    };
+    let r = track(&sys, &x0, &path, &opts).unwrap();
+    assert!(r.is_success(), "{r:?}");
+    assert!(r.condition > 1e12 && r.condition < SINGULAR_CONDITION_AT_NODES);
+    let err = error_to(&r.x, &y1);
+    assert!(err < 1e-14, "endpoint {err:.1e} from the root");
 }
