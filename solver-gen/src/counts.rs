@@ -153,6 +153,8 @@ pub struct Outcome {
     pub failed_paths: u64,
     /// The monodromy's stopping rule: consecutive new loops without a new solution.
     pub stagnation_loops: usize,
+    /// Path jumps detected (`MonodromyResult::edge_conflicts`).
+    pub edge_conflicts: u64,
 }
 
 /// The file written for one finished job.
@@ -181,6 +183,10 @@ pub struct ClassResult {
     /// recorded).
     #[serde(default)]
     pub failed_paths: Option<u64>,
+    /// Path jumps detected, `monodromy::EdgeMaps` (`None` in files written before it was
+    /// recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub edge_conflicts: Option<u64>,
     pub wall_seconds: f64,
     pub cpu_seconds: f64,
 }
@@ -339,6 +345,7 @@ where
             paths_tracked: outcome.paths_tracked,
             stagnation_loops: Some(outcome.stagnation_loops),
             failed_paths: Some(outcome.failed_paths),
+            edge_conflicts: Some(outcome.edge_conflicts),
             wall_seconds: wall.elapsed().as_secs_f64(),
             cpu_seconds: cpu_seconds() - cpu,
         };

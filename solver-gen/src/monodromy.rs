@@ -30,7 +30,7 @@ use solvers::homotopy::{
     SINGULAR_CONDITION_AT_NODES,
 };
 use std::cmp::Ordering;
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 
 /// Two endpoints are the same solution when their relative ∞-distance
 /// `‖x − y‖_∞ / max(1, ‖y‖_∞)` is below this. Endpoints are Newton-refined to
@@ -164,6 +164,13 @@ pub struct MonodromyResult {
     pub failures: [usize; 4],
     /// Loops used (edges − 1).
     pub loops: usize,
+    /// Paths whose endpoint contradicts the path along the same edge in the other direction
+    /// ([`EdgeMaps`]): each is a path jump on one of the two, so `0` is evidence that none of
+    /// the counted solutions came from a jump.
+    pub edge_conflicts: usize,
+    /// New endpoints dropped by the jump guard ([`Monodromy::saturate`]): the path back along
+    /// the same edge did not return to where they came from.
+    pub rejected: usize,
 }
 
 impl MonodromyResult {
@@ -304,12 +311,18 @@ impl SolutionSet {
 
     /// Inserts `x` unless already present; returns `true` if it was new.
     pub fn insert(&mut self, x: Vec<C64>) -> bool {
-        if self.find(&x).is_some() {
-            return false;
+        self.insert_index(x).1
+    }
+
+    /// Inserts `x` unless already present; returns its index and whether it was new.
+    pub fn insert_index(&mut self, x: Vec<C64>) -> (usize, bool) {
+        if let Some(i) = self.find(&x) {
+            return (i, false);
         }
-        self.index.insert(Key(self.key(&x), self.points.len()));
+        let i = self.points.len();
+        self.index.insert(Key(self.key(&x), i));
         self.points.push(x);
-        true
+        (i, true)
     }
 
     pub fn len(&self) -> usize {
@@ -329,13 +342,66 @@ fn accepted(r: &PathResult) -> bool {
     r.status == PathStatus::Success
 }
 
-/// One pending path: a solution index at the source node, along an edge, in a direction.
+/// One pending path along an edge, in a direction: a known solution sent on, or a candidate
+/// new solution sent back to confirm it.
 #[derive(Clone, Copy)]
 struct Task {
     edge: usize,
     /// `true`: `A → B`; `false`: `B → A`.
     forward: bool,
-    solution: usize,
+    kind: TaskKind,
+}
+
+#[derive(Clone, Copy)]
+enum TaskKind {
+    /// Track solution `i` of the source node.
+    Send(usize),
+    /// Track candidate `i` (found at this task's source node by the opposite path) back.
+    Confirm(usize),
+}
+
+/// An endpoint not yet in its node's set: `x`, reached at the target of `edge` (direction
+/// `forward`) from solution `source` of the other node. It joins the set when the path back
+/// along the same edge returns to `source` ([`Monodromy::saturate`]).
+struct Candidate {
+    edge: usize,
+    forward: bool,
+    source: usize,
+    x: Vec<C64>,
+}
+
+/// What each edge did to the solutions it carried, to detect path jumps: tracked without a
+/// re-run, edge `e` is a bijection between the two fibres (analytic continuation along a path
+/// that avoids the discriminant), so every pair `(A_i, B_j)` it links, forward or backward, must
+/// share neither `i` nor `j` with another of its pairs. A contradiction means a path jumped to
+/// another solution (or another component). Re-runs take other bends and are not recorded.
+#[derive(Clone, Debug, Default)]
+pub struct EdgeMaps {
+    /// Per edge: `i ↦ j` and `j ↦ i` of the pairs recorded.
+    by_a: Vec<HashMap<usize, usize>>,
+    by_b: Vec<HashMap<usize, usize>>,
+    conflicts: usize,
+}
+
+impl EdgeMaps {
+    /// Records that edge `edge` linked solution `a` of `A` with solution `b` of `B` (in either
+    /// direction); returns `true` if this contradicts a pair recorded before.
+    pub fn record(&mut self, edge: usize, a: usize, b: usize) -> bool {
+        if self.by_a.len() <= edge {
+            self.by_a.resize_with(edge + 1, HashMap::new);
+            self.by_b.resize_with(edge + 1, HashMap::new);
+        }
+        let old_b = *self.by_a[edge].entry(a).or_insert(b);
+        let old_a = *self.by_b[edge].entry(b).or_insert(a);
+        let conflict = old_b != b || old_a != a;
+        self.conflicts += usize::from(conflict);
+        conflict
+    }
+
+    /// Contradictions recorded so far.
+    pub fn conflicts(&self) -> usize {
+        self.conflicts
+    }
 }
 
 /// The two nodes' solution sets and the edges between them.
@@ -344,6 +410,7 @@ struct Graph {
     back: Vec<ParameterPath>,
     a: SolutionSet,
     b: SolutionSet,
+    maps: EdgeMaps,
 }
 
 /// Tracks `tasks` in parallel; results in task order.
@@ -351,20 +418,24 @@ fn run_batch<S: System + ?Sized>(
     sys: &S,
     tasks: &[Task],
     g: &Graph,
+    candidates: &[Candidate],
     opts: &TrackerOptions,
     first_index: u64,
 ) -> Result<Vec<PathResult>, Error> {
-    let Graph { edges, back, a, b } = g;
     tasks
         .par_iter()
         .enumerate()
         .map_init(
             || Workspace::new(sys),
             |ws, (i, t)| {
-                let (path, start) = if t.forward {
-                    (&edges[t.edge], &a.points()[t.solution])
+                let (path, from) = if t.forward {
+                    (&g.edges[t.edge], &g.a)
                 } else {
-                    (&back[t.edge], &b.points()[t.solution])
+                    (&g.back[t.edge], &g.b)
+                };
+                let start = match t.kind {
+                    TaskKind::Send(s) => &from.points()[s],
+                    TaskKind::Confirm(c) => &candidates[c].x,
                 };
                 track_with(sys, ws, start, path, opts, first_index + i as u64)
                     .map_err(|e| Error::Homotopy(e.to_string()))
@@ -389,6 +460,7 @@ pub struct Monodromy<'a, S: ?Sized> {
     failed: usize,
     steps: usize,
     failures: [usize; 4],
+    rejected: usize,
     opts: MonodromyOptions,
 }
 
@@ -440,6 +512,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 back: Vec::new(),
                 a,
                 b: SolutionSet::new(n, opts.dedup_tol, opts.seed),
+                maps: EdgeMaps::default(),
             },
             sent_forward: Vec::new(),
             sent_back: Vec::new(),
@@ -447,6 +520,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             failed: 0,
             steps: 0,
             failures: [0; 4],
+            rejected: 0,
             opts: opts.clone(),
         };
         for _ in 0..opts.initial_edges.max(2) {
@@ -469,16 +543,33 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
     /// Tracks every pending (solution, edge) pair until saturation; returns the number of new
     /// solutions at `A` and `B` together (either is progress: a solution new at `B` is new to
     /// the search even when the path back to `A` fails).
+    ///
+    /// **Jump guard.** An endpoint that is not yet known joins its node's set only after the
+    /// path back along the same edge returns to the solution it came from (an edge tracked
+    /// without re-runs is a bijection between the fibres, [`EdgeMaps`]). A path that jumped to
+    /// another component, or to a spurious solution, comes back elsewhere, so its endpoint is
+    /// dropped ([`MonodromyResult::rejected`]) instead of seeding that component. Measured on
+    /// `f1000` M = 3 (docs/tables/README.md §Over-counts): unguarded, three jumps made 848 of
+    /// the 668. Endpoints of re-runs (other bends) have no return path and join unconfirmed.
     pub fn saturate(&mut self) -> Result<usize, Error> {
         let before = self.g.a.len() + self.g.b.len();
+        let mut candidates: Vec<Candidate> = Vec::new();
         loop {
             let (na, nb) = (self.g.a.len(), self.g.b.len());
-            let mut tasks = Vec::new();
+            let mut tasks: Vec<Task> = candidates
+                .iter()
+                .enumerate()
+                .map(|(i, c)| Task {
+                    edge: c.edge,
+                    forward: !c.forward,
+                    kind: TaskKind::Confirm(i),
+                })
+                .collect();
             for (e, sent) in self.sent_forward.iter_mut().enumerate() {
                 tasks.extend((*sent..na).map(|s| Task {
                     edge: e,
                     forward: true,
-                    solution: s,
+                    kind: TaskKind::Send(s),
                 }));
                 *sent = na;
             }
@@ -486,7 +577,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 tasks.extend((*sent..nb).map(|s| Task {
                     edge: e,
                     forward: false,
-                    solution: s,
+                    kind: TaskKind::Send(s),
                 }));
                 *sent = nb;
             }
@@ -497,29 +588,30 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 self.sys,
                 &tasks,
                 &self.g,
+                &candidates,
                 &self.opts.tracker,
                 self.paths as u64,
             )?;
             self.paths += results.len();
             let known = self.g.a.len();
+            let mut next = Vec::new();
             for (task, r) in tasks.iter().zip(results) {
                 self.paths += r.attempts - 1;
                 self.steps += r.steps;
                 if !accepted(&r) {
-                    self.failed += 1;
-                    let k = match r.status {
-                        PathStatus::AtInfinity => 0,
-                        PathStatus::Singular => 1,
-                        PathStatus::StepSizeUnderflow => 2,
-                        _ => 3,
-                    };
-                    self.failures[k] += 1;
-                } else if task.forward {
-                    self.g.b.insert(r.x);
-                } else {
-                    self.g.a.insert(r.x);
+                    self.count_failure(&r);
+                    continue;
+                }
+                match task.kind {
+                    TaskKind::Send(source) => {
+                        if let Some(c) = self.arrive(task, source, r) {
+                            next.push(c);
+                        }
+                    }
+                    TaskKind::Confirm(i) => self.confirm(&mut candidates[i], &r.x),
                 }
             }
+            candidates = next;
             if let Some(hook) = &self.opts.progress {
                 hook(&Progress {
                     at_base: self.g.a.len(),
@@ -538,6 +630,73 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 hook(&self.result());
             }
         }
+    }
+
+    fn count_failure(&mut self, r: &PathResult) {
+        self.failed += 1;
+        let k = match r.status {
+            PathStatus::AtInfinity => 0,
+            PathStatus::Singular => 1,
+            PathStatus::StepSizeUnderflow => 2,
+            _ => 3,
+        };
+        self.failures[k] += 1;
+    }
+
+    /// The sets `(source node, target node)` of a path in direction `forward`.
+    fn nodes(&mut self, forward: bool) -> (&mut SolutionSet, &mut SolutionSet) {
+        if forward {
+            (&mut self.g.a, &mut self.g.b)
+        } else {
+            (&mut self.g.b, &mut self.g.a)
+        }
+    }
+
+    /// Records the pair `(source, target index)` of edge `edge` (`forward`: source at `A`).
+    fn record(&mut self, edge: usize, forward: bool, source: usize, target: usize) {
+        let (a, b) = if forward {
+            (source, target)
+        } else {
+            (target, source)
+        };
+        self.g.maps.record(edge, a, b);
+    }
+
+    /// A regular endpoint of solution `source` sent along `task`'s edge: a known solution
+    /// (recorded), an unconfirmed re-run endpoint (inserted), or a candidate to confirm.
+    fn arrive(&mut self, task: &Task, source: usize, r: PathResult) -> Option<Candidate> {
+        let rerun = r.attempts > 1;
+        let (_, target) = self.nodes(task.forward);
+        let found = target.find(&r.x);
+        match found {
+            Some(j) if !rerun => self.record(task.edge, task.forward, source, j),
+            Some(_) => {}
+            None if rerun => {
+                target.insert(r.x);
+            }
+            None => {
+                return Some(Candidate {
+                    edge: task.edge,
+                    forward: task.forward,
+                    source,
+                    x: r.x,
+                })
+            }
+        }
+        None
+    }
+
+    /// The path back from candidate `c` ended at `back`: `c` joins its node's set if that is
+    /// the solution it came from.
+    fn confirm(&mut self, c: &mut Candidate, back: &[C64]) {
+        let tol = self.opts.dedup_tol;
+        let (source, target) = self.nodes(c.forward);
+        if relative_distance(back, &source.points()[c.source]) > tol {
+            self.rejected += 1;
+            return;
+        }
+        let (j, _) = target.insert_index(std::mem::take(&mut c.x));
+        self.record(c.edge, c.forward, c.source, j);
     }
 
     /// Saturates, adding loops until [`MonodromyOptions::stagnation_loops`] consecutive new
@@ -584,6 +743,8 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             steps: self.steps,
             failures: self.failures,
             loops: self.loops(),
+            edge_conflicts: self.g.maps.conflicts(),
+            rejected: self.rejected,
         }
     }
 }
@@ -599,4 +760,24 @@ pub fn monodromy_solve<S: System + ?Sized>(
     let mut m = Monodromy::new(sys, p0, x0, opts)?;
     m.run()?;
     Ok(m.result())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EdgeMaps;
+
+    /// A bijective edge records no conflict whichever direction comes first; a second start
+    /// sent to the same endpoint, or an endpoint sent back elsewhere, is one conflict each.
+    #[test]
+    fn an_edge_that_is_not_a_bijection_is_a_path_jump() {
+        let mut m = EdgeMaps::default();
+        assert!(!m.record(0, 0, 1));
+        assert!(!m.record(0, 0, 1), "the same pair, backward");
+        assert!(!m.record(2, 0, 0), "another edge");
+        assert!(!m.record(0, 1, 0));
+        assert_eq!(m.conflicts(), 0);
+        assert!(m.record(0, 2, 1), "A_2 → B_1, but B_1 belongs to A_0");
+        assert!(m.record(0, 1, 3), "B_3 → A_1, but A_1 belongs to B_0");
+        assert_eq!(m.conflicts(), 2);
+    }
 }

@@ -74,8 +74,12 @@ fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<O
         ..Default::default()
     };
     let (result, report) = crate::generate::solve(&form, &opts, trace)?;
-    let (mut solutions, mut paths, mut failed) =
-        (result.count(), result.paths_tracked, result.failed_paths);
+    let (mut solutions, mut paths, mut failed, mut conflicts) = (
+        result.count(),
+        result.paths_tracked,
+        result.failed_paths,
+        result.edge_conflicts,
+    );
     if report.is_none() && result.failed_paths > 0 {
         let second = MonodromyOptions {
             seed: counts::second_seed(seed),
@@ -85,6 +89,7 @@ fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<O
         solutions = solutions.max(more.count());
         paths += more.paths_tracked;
         failed += more.failed_paths;
+        conflicts += more.edge_conflicts;
     }
     Ok(Outcome {
         solutions: solutions as u64,
@@ -92,6 +97,7 @@ fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<O
         trace_residual: report.map(|t| t.residual),
         paths_tracked: paths as u64,
         failed_paths: failed as u64,
+        edge_conflicts: conflicts as u64,
         stagnation_loops,
     })
 }

@@ -152,6 +152,8 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "solutions_at_node": result.node_solutions.len(),
             "paths_tracked": result.paths_tracked,
             "failed_paths": result.failed_paths,
+            "edge_conflicts": result.edge_conflicts,
+            "rejected_jumps": result.rejected,
             "failures_inf_sing_underflow_maxsteps": result.failures,
             "steps_per_path": result.steps as f64 / result.paths_tracked.max(1) as f64,
             "loops": result.loops,
@@ -163,7 +165,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
         println!("{obj}");
     } else {
         println!(
-            "{} M={} {} drop [{}]: {} solutions ({} at the other node), {} paths ({} failed), {} loops, {:.2} s, trace residual {}",
+            "{} M={} {} drop [{}]: {} solutions ({} at the other node), {} paths ({} failed, {} edge conflicts, {} jumps rejected), {} loops, {:.2} s, trace residual {}",
             args.prior,
             args.views,
             param,
@@ -172,6 +174,8 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             result.node_solutions.len(),
             result.paths_tracked,
             result.failed_paths,
+            result.edge_conflicts,
+            result.rejected,
             result.loops,
             seconds,
             residual.map_or("not computed".to_string(), |r| format!("{r:e}")),
