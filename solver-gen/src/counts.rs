@@ -153,7 +153,7 @@ pub struct Outcome {
     pub failed_paths: u64,
     /// The monodromy's stopping rule: consecutive new loops without a new solution.
     pub stagnation_loops: usize,
-    /// Path jumps detected (`MonodromyResult::edge_conflicts`).
+    /// Path jumps onto known solutions detected (`MonodromyResult::edge_conflicts`).
     pub edge_conflicts: u64,
 }
 
@@ -183,7 +183,7 @@ pub struct ClassResult {
     /// recorded).
     #[serde(default)]
     pub failed_paths: Option<u64>,
-    /// Path jumps detected, `monodromy::EdgeMaps` (`None` in files written before it was
+    /// Path jumps onto known solutions detected, `monodromy::EdgeMaps` (`None` in files written before it was
     /// recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub edge_conflicts: Option<u64>,

@@ -164,9 +164,8 @@ pub struct MonodromyResult {
     pub failures: [usize; 4],
     /// Loops used (edges − 1).
     pub loops: usize,
-    /// Paths whose endpoint contradicts the path along the same edge in the other direction
-    /// ([`EdgeMaps`]): each is a path jump on one of the two, so `0` is evidence that none of
-    /// the counted solutions came from a jump.
+    /// Edge pairs that share one end with another pair of the same edge ([`EdgeMaps`]): path
+    /// jumps onto known solutions (jumps onto new ones are [`MonodromyResult::rejected`]).
     pub edge_conflicts: usize,
     /// New endpoints dropped by the jump guard ([`Monodromy::saturate`]): the path back along
     /// the same edge did not return to where they came from.
@@ -665,16 +664,14 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
     /// A regular endpoint of solution `source` sent along `task`'s edge: a known solution
     /// (recorded), an unconfirmed re-run endpoint (inserted), or a candidate to confirm.
     fn arrive(&mut self, task: &Task, source: usize, r: PathResult) -> Option<Candidate> {
-        let rerun = r.attempts > 1;
         let (_, target) = self.nodes(task.forward);
-        let found = target.find(&r.x);
-        match found {
-            Some(j) if !rerun => self.record(task.edge, task.forward, source, j),
-            Some(_) => {}
-            None if rerun => {
+        match (target.find(&r.x), r.attempts > 1) {
+            (Some(j), false) => self.record(task.edge, task.forward, source, j),
+            (Some(_), true) => {}
+            (None, true) => {
                 target.insert(r.x);
             }
-            None => {
+            (None, false) => {
                 return Some(Candidate {
                     edge: task.edge,
                     forward: task.forward,

@@ -33,7 +33,7 @@ pub const SINGULAR_CONDITION: f64 = 1e10;
 /// contraction factor `0.25` the refinement demands, while a point of a singular component
 /// (Newton converging linearly at a rate near ½, or not at all) still fails it. Test
 /// `roots_with_condition_1e12_are_resolved_with_extended_residuals`; measured on fguv0
-/// (docs/homotopy.md §Ill-conditioned solutions): with `1e10`, seven of the 2313 solutions were
+/// (docs/homotopy.md §Endgame and singular policy): with `1e10`, seven of the 2313 solutions were
 /// never accepted in five runs, a resumed run with `1e14` found five of them in one loop.
 pub const SINGULAR_CONDITION_AT_NODES: f64 = 1e14;
 /// Relative Newton tolerance of the refinement at `t = 1` (and of the start check): a few ulps
