@@ -27,7 +27,10 @@ use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::MonodromyOptions;
 use solver_gen::prior::Prior;
 use solvers::evaluate::{self, Intrinsics, Options, Row};
-use solvers::homotopy::{Series, System, C64};
+use solvers::homotopy::{
+    track_all, ParameterPath, PathResult, Series, System, TrackerOptions, C64, DUPLICATE_TOL,
+    SINGULAR_CONDITION_AT_NODES,
+};
 use solvers::online::{SolveError, Solver};
 use solvers::scene::Layout;
 use solvers::start_data::StartData;
@@ -102,6 +105,13 @@ pub enum SelectError {
     /// A start-data or result file that cannot be read, or holds another relaxation.
     #[error("{path}: {message}")]
     File { path: String, message: String },
+    /// Start data that could not be derived from another class's ([`derive_start_data`]).
+    #[error("start data of {label} from {from}: {message}")]
+    Derive {
+        label: String,
+        from: String,
+        message: String,
+    },
     /// A monodromy run that failed or whose start data could not be saved.
     #[error("monodromy of {label}: {message}")]
     Monodromy { label: String, message: String },
@@ -388,6 +398,96 @@ pub fn run_monodromy(
     let mut data =
         monodromy_start_data(&form, &form.dropped_names(), opts, false).map_err(failed)?;
     data.name = label.clone();
+    let path = dir_file(problem, class, dir)?;
+    save_start_data(&data, &path).map_err(failed)?;
+    Ok(Located { path, data })
+}
+
+/// Start data of `class` derived from those of another class of the same row, without
+/// monodromy, saved atomically to [`dir_file`]. Valid only where the row has consistent data
+/// (`Prior::consistent_data`; fguv0 M = 3): there every minimal relaxation contains the
+/// component of the full, over-determined system through the genuine problem–solution pairs,
+/// and monodromy from such a pair never leaves it (docs/tables/README.md §Two views, and
+/// docs/evaluation.md §What the tie means), so all classes share one solution set at any node:
+/// the source's start parameters and solutions, only the kept equations change.
+///
+/// Every solution is checked on the new relaxation with the tracker's own criteria, by a path
+/// of length zero (`p₀ → p₀`): the start test (first Newton correction below
+/// [`START_TOL`](solvers::homotopy::START_TOL)), then the endgame's refinement to
+/// `FINAL_TOL` and its condition test at the monodromy nodes' threshold
+/// ([`SINGULAR_CONDITION_AT_NODES`](solvers::homotopy::SINGULAR_CONDITION_AT_NODES)), and
+/// the refined point must be the one it started from ([`DUPLICATE_TOL`]). The refined points
+/// are stored. Any solution that fails makes it an error: a partial set would silently lose
+/// solutions, and the caller then runs monodromy instead.
+pub fn derive_start_data(
+    problem: &Problem,
+    class: &Class,
+    source: &Located,
+    dir: &Path,
+) -> Result<Located, SelectError> {
+    let label = problem.label(&class.representative_kept)?;
+    let failed = |message: String| SelectError::Derive {
+        label: label.clone(),
+        from: source.path.display().to_string(),
+        message,
+    };
+    if problem.prior.consistent_data(problem.views)? != Some(true) {
+        return Err(failed(format!(
+            "{} M = {} has inconsistent data: its classes have different solutions",
+            problem.prior, problem.views
+        )));
+    }
+    let form = problem.formulation(&class.representative_kept)?;
+    let src = &source.data;
+    if src.solutions.iter().any(|x| x.len() != form.nvars())
+        || src.start_parameters.len() != form.nparams()
+    {
+        return Err(failed("the sizes differ from the relaxation's".into()));
+    }
+    let p0 = src.start_parameters_c();
+    let starts = src.solutions_c();
+    let opts = TrackerOptions {
+        singular_condition: SINGULAR_CONDITION_AT_NODES,
+        ..TrackerOptions::default()
+    };
+    let ends = track_all(
+        &Evaluator::of(form.clone()),
+        &starts,
+        &ParameterPath::segment(p0.clone(), p0),
+        &opts,
+    )
+    .map_err(|e| failed(e.to_string()))?;
+    let moved = |r: &PathResult, x: &[C64]| {
+        r.x.iter()
+            .zip(x)
+            .any(|(a, b)| (a - b).norm() > DUPLICATE_TOL * b.norm().max(1.0))
+    };
+    let bad: Vec<String> = ends
+        .iter()
+        .zip(&starts)
+        .enumerate()
+        .filter(|(_, (r, x))| !r.is_success() || moved(r, x))
+        .map(|(i, (r, _))| format!("{i} ({:?}, condition {:.1e})", r.status, r.condition))
+        .collect();
+    if !bad.is_empty() {
+        return Err(failed(format!(
+            "{} of {} solutions are not regular solutions of the relaxation: {}",
+            bad.len(),
+            starts.len(),
+            bad.iter().take(5).cloned().collect::<Vec<_>>().join(", ")
+        )));
+    }
+    let data = StartData {
+        generator_version: env!("CARGO_PKG_VERSION").to_string(),
+        name: label.clone(),
+        kept: form.kept().to_vec(),
+        dropped: form.dropped_names(),
+        solutions: ends
+            .iter()
+            .map(|r| r.x.iter().map(|z| (z.re, z.im)).collect())
+            .collect(),
+        ..src.clone()
+    };
     let path = dir_file(problem, class, dir)?;
     save_start_data(&data, &path).map_err(failed)?;
     Ok(Located { path, data })
@@ -768,12 +868,32 @@ pub fn tied_start_data(
         views: problem.views,
         param: problem.param,
     })?;
+    // Where the row has consistent data, a tied class without start data takes those of one
+    // that has them (derive_start_data); monodromy only if none has, or the derivation fails.
+    let source = at.iter().find_map(|&i| starts[i].clone());
+    let consistent = problem.prior.consistent_data(problem.views)? == Some(true);
     let mut out = Vec::with_capacity(at.len());
     for i in at {
         let class = &problem.classes[i];
-        let start = match starts[i].take() {
-            Some(s) => s,
-            None => {
+        let start = match (starts[i].take(), &source) {
+            (Some(s), _) => s,
+            (None, Some(src)) if consistent => {
+                match derive_start_data(problem, class, src, &paths.dir) {
+                    Ok(s) => {
+                        eprintln!(
+                            "class {i} of {n}: start data derived from {} (saved to {})",
+                            src.path.display(),
+                            s.path.display()
+                        );
+                        s
+                    }
+                    Err(e) => {
+                        eprintln!("class {i} of {n}: {e}; running monodromy");
+                        run_monodromy(problem, class, &paths.dir, opts)?
+                    }
+                }
+            }
+            (None, _) => {
                 let path = dir_file(problem, class, &paths.dir)?;
                 eprintln!(
                     "class {i} of {n}: no start data, running monodromy (saved to {})",

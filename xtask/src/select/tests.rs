@@ -342,6 +342,96 @@ fn with_start_data_on_disk_the_tied_classes_need_no_monodromy() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The `‖F‖_∞` of `form` at `x`, relative to `max(1, ‖x‖²_∞)` (the equations are quadratic
+/// forms in the depths), evaluated independently of the tracker.
+fn relative_residual(form: &Formulation, x: &[C64], p: &[C64]) -> f64 {
+    let mut f = vec![C64::new(0.0, 0.0); form.nvars()];
+    form.evaluate_value(x, p, &mut f);
+    let scale = x.iter().map(|z| z.norm()).fold(1.0, f64::max).powi(2);
+    f.iter().map(|z| z.norm()).fold(0.0, f64::max) / scale
+}
+
+#[test]
+fn the_other_fguv0_classes_get_all_2313_solutions_of_the_sm_class_without_monodromy() {
+    let p = fguv0();
+    let practical = crate::generate::root().join("start-data");
+    let sm = p
+        .classes
+        .iter()
+        .find(|c| c.representative_kept == sm_kept())
+        .unwrap();
+    let source = find_start_data(&p, sm, &practical, &tmp("none"))
+        .unwrap()
+        .unwrap();
+    let dir = tmp("derive");
+    for class in p.classes.iter().filter(|c| c.index != sm.index) {
+        let derived = derive_start_data(&p, class, &source, &dir).unwrap();
+        assert_eq!(derived.path, dir_file(&p, class, &dir).unwrap());
+        assert!(p.holds(class, &derived.data));
+        assert_eq!(
+            StartData::load(&derived.path).unwrap().to_ron(),
+            derived.data.to_ron()
+        );
+        let (d, s) = (&derived.data, &source.data);
+        assert_eq!(
+            (d.solution_count, d.solutions.len(), &d.start_parameters),
+            (s.solution_count, s.solutions.len(), &s.start_parameters)
+        );
+        assert_ne!(d.kept, s.kept);
+        // Each derived solution is its source solution, and solves the new relaxation.
+        let form = p.formulation(&d.kept).unwrap();
+        let p0 = d.start_parameters_c();
+        let worst = d
+            .solutions_c()
+            .iter()
+            .zip(s.solutions_c())
+            .map(|(x, y)| {
+                let moved = x
+                    .iter()
+                    .zip(&y)
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max);
+                assert!(moved < 1e-9, "a solution moved by {moved:e}");
+                relative_residual(&form, x, &p0)
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "residual {worst:e}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn start_data_are_derived_only_from_true_solutions_of_rows_with_consistent_data() {
+    // fguv0: made-up "solutions" are not solutions of another class; nothing is written.
+    let p = fguv0();
+    let dir = tmp("derive-bad");
+    let other = p
+        .classes
+        .iter()
+        .find(|c| c.representative_kept != sm_kept())
+        .unwrap();
+    let fake = Located {
+        path: dir.join("fake.ron"),
+        data: fake_start(&p, &sm_kept(), 2),
+    };
+    let err = derive_start_data(&p, other, &fake, &dir).unwrap_err();
+    assert!(
+        matches!(&err, SelectError::Derive { message, .. } if message.starts_with("2 of 2 solutions")),
+        "{err}"
+    );
+    assert!(!dir_file(&p, other, &dir).unwrap().exists());
+    // ffuv0 M = 3 (k = 3, N = 5): inconsistent data, its classes have different solutions.
+    let q = problem("ffuv0", 3, Parametrization::Omega).unwrap();
+    let (a, b) = (&q.classes[0], &q.classes[1]);
+    let src = Located {
+        path: dir.join("ffuv0.ron"),
+        data: fake_start(&q, &a.representative_kept, 1),
+    };
+    let err = derive_start_data(&q, b, &src, &dir).unwrap_err();
+    assert!(err.to_string().contains("inconsistent data"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn the_sm_class_tracks_on_the_compiled_module_the_others_on_the_formulation() {
     let p = fguv0();
