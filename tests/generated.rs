@@ -162,6 +162,21 @@ fn check_series(
             &format!("series coefficient {k}"),
         );
     }
+    // The order-2 pass on three-term series: the first three coefficients, bit for bit, in
+    // the generated module and in the formulation.
+    let (xs3, ps3): (Vec<Series<3>>, Vec<Series<3>>) = (
+        xs.iter().map(Series::truncate).collect(),
+        ps.iter().map(Series::truncate).collect(),
+    );
+    for (what, system) in [("generated", sys), ("formulation", form as &dyn System)] {
+        let mut short = vec![Series::<3>::default(); n];
+        let mut long = vec![Series::default(); n];
+        assert!(system.evaluate_series2(&xs3, &ps3, &mut short), "{what}");
+        system.evaluate_series(&xs, &ps, &mut long);
+        for (s3, s4) in short.iter().zip(&long) {
+            assert_eq!(s3.0, s4.truncate::<3>().0, "{what}: three-term series");
+        }
+    }
     // Coefficient 1 is the directional derivative: J·v + (∂F/∂p)·dp.
     let v: Vec<C64> = xs.iter().map(|s| s.0[1]).collect();
     let zero = C64::default();

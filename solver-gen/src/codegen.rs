@@ -179,6 +179,10 @@ pub fn generate(form: &Formulation, name: &str, regenerate_cmd: &str) -> Result<
          \x20       Self::value(x, p, f);\n\
          \x20       true\n\
          \x20   }\n\
+         \x20   fn evaluate_series2(&self, x: &[Series<3>], p: &[Series<3>], f: &mut [Series<3>]) -> bool {\n\
+         \x20       Self::value(x, p, f);\n\
+         \x20       true\n\
+         \x20   }\n\
          \x20   fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {\n\
          \x20       let x: [Cdd; NVARS] = std::array::from_fn(|i| Cdd::from(x[i]));\n\
          \x20       let p: [Cdd; NPARAMS] = std::array::from_fn(|i| Cdd::from(p[i]));\n\

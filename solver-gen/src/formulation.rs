@@ -621,6 +621,15 @@ impl solvers::homotopy::System for Formulation {
         Formulation::evaluate(self, x, p, f, None, None);
         true
     }
+    fn evaluate_series2(
+        &self,
+        x: &[solvers::homotopy::Series<3>],
+        p: &[solvers::homotopy::Series<3>],
+        f: &mut [solvers::homotopy::Series<3>],
+    ) -> bool {
+        Formulation::evaluate(self, x, p, f, None, None);
+        true
+    }
     /// In double-double, on stack buffers (no allocation): every formulation has at most
     /// `k + M·N − 1 ≤ 22` unknowns and `2·M·N + 1 ≤ 37` parameters (M = 3, N = 6).
     fn evaluate_value_extended(

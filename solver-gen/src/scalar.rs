@@ -5,7 +5,7 @@
 
 use num_complex::Complex64;
 use rand::Rng;
-use solvers::homotopy::{Cdd, Dd, Series, SERIES_LEN};
+use solvers::homotopy::{Cdd, Dd, Series};
 use std::fmt::Debug;
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -74,7 +74,7 @@ impl Scalar for Complex64 {
     }
 }
 
-impl Scalar for Series {
+impl<const L: usize> Scalar for Series<L> {
     fn zero() -> Self {
         Series::default()
     }
@@ -88,9 +88,9 @@ impl Scalar for Series {
     fn inv(self) -> Option<Self> {
         let a = self.0;
         let b0 = a[0].inv()?;
-        let mut b = [Complex64::zero(); SERIES_LEN];
+        let mut b = [Complex64::zero(); L];
         b[0] = b0;
-        for k in 1..SERIES_LEN {
+        for k in 1..L {
             let sum: Complex64 = (1..=k).map(|i| a[i] * b[k - i]).sum();
             b[k] = -sum * b0;
         }
@@ -270,11 +270,11 @@ mod tests {
     fn a_series_times_its_reciprocal_is_one() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
         for _ in 0..100 {
-            let a = Series::random(&mut rng);
+            let a: Series = Series::random(&mut rng);
             let one = a * a.inv().unwrap();
             assert!((one.0[0] - Complex64::one()).norm() < 1e-12);
             assert!(one.0[1..].iter().all(|c| c.norm() < 1e-12), "{one:?}");
         }
-        assert_eq!(Series::zero().inv(), None);
+        assert_eq!(<Series>::zero().inv(), None);
     }
 }

@@ -1,5 +1,7 @@
 //! Minimum over 300 batches of 200 calls of `evaluate` and `evaluate_dp`, generic formulation
-//! against the generated modules: the minimum is robust to the load of a shared machine.
+//! against the generated modules, and of the generated modules' four-term and three-term series
+//! evaluations (the two passes of the Padé predictor): the minimum is robust to the load of a
+//! shared machine.
 //!
 //! `cargo run --release -p autocal-tests --example evaluator_timing`
 
@@ -7,7 +9,7 @@ use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
 use solver_gen::codegen::SolverSpec;
 use solvers::generated;
-use solvers::homotopy::System;
+use solvers::homotopy::{Series, System};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -36,6 +38,37 @@ fn min_time(sys: &dyn System, x: &[C64], p: &[C64], dp: &[C64]) -> (f64, f64) {
     (best_e * 1e9, best_d * 1e9)
 }
 
+/// Minimum time per call of `evaluate_series` (four terms) and `evaluate_series2` (three), ns.
+fn series_times(sys: &dyn System, x: &[C64], p: &[C64], dp: &[C64]) -> (f64, f64) {
+    let n = sys.nvars();
+    let line = |c0: &[C64], c1: &[C64]| -> Vec<Series> {
+        c0.iter()
+            .zip(c1)
+            .map(|(&a, &b)| Series([a, b, b * 0.5, C64::default()]))
+            .collect()
+    };
+    let (xs, ps) = (line(x, x), line(p, dp));
+    let xs3: Vec<Series<3>> = xs.iter().map(Series::truncate).collect();
+    let ps3: Vec<Series<3>> = ps.iter().map(Series::truncate).collect();
+    let (mut f4, mut f3) = (vec![Series::default(); n], vec![Series::<3>::default(); n]);
+    let (mut best4, mut best3) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..300 {
+        let t = Instant::now();
+        for _ in 0..200 {
+            sys.evaluate_series(black_box(&xs), black_box(&ps), &mut f4);
+            black_box(&f4);
+        }
+        best4 = best4.min(t.elapsed().as_secs_f64() / 200.0);
+        let t = Instant::now();
+        for _ in 0..200 {
+            sys.evaluate_series2(black_box(&xs3), black_box(&ps3), &mut f3);
+            black_box(&f3);
+        }
+        best3 = best3.min(t.elapsed().as_secs_f64() / 200.0);
+    }
+    (best4 * 1e9, best3 * 1e9)
+}
+
 fn main() {
     let gens: [(&str, &dyn System); 3] = [
         ("fguv0", &generated::fguv0::DepthEquations),
@@ -54,5 +87,10 @@ fn main() {
         let (ge, gd) = min_time(&form, &x, &p, &dp);
         let (se, sd) = min_time(g, &x, &p, &dp);
         println!("{name}: evaluate generic {ge:.0} ns, generated {se:.0} ns ({:.1}x); dp generic {gd:.0} ns, generated {sd:.0} ns ({:.1}x)", ge / se, gd / sd);
+        let (s4, s3) = series_times(g, &x, &p, &dp);
+        println!(
+            "{name}: generated series, four terms {s4:.0} ns, three terms {s3:.0} ns ({:.2}x)",
+            s4 / s3
+        );
     }
 }

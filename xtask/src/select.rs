@@ -540,6 +540,10 @@ impl System for Evaluator {
     fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
         self.system().evaluate_series(x, p, f)
     }
+    /// Forwarded: the cheaper order-2 pass of the Padé predictor.
+    fn evaluate_series2(&self, x: &[Series<3>], p: &[Series<3>], f: &mut [Series<3>]) -> bool {
+        self.system().evaluate_series2(x, p, f)
+    }
     /// Forwarded too: the double-double residuals (docs/homotopy.md §Extended precision).
     fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {
         self.system().evaluate_value_extended(x, p, f)

@@ -784,6 +784,10 @@ impl System for DepthEquations {
         Self::value(x, p, f);
         true
     }
+    fn evaluate_series2(&self, x: &[Series<3>], p: &[Series<3>], f: &mut [Series<3>]) -> bool {
+        Self::value(x, p, f);
+        true
+    }
     fn evaluate_value_extended(&self, x: &[C64], p: &[C64], f: &mut [C64]) -> bool {
         let x: [Cdd; NVARS] = std::array::from_fn(|i| Cdd::from(x[i]));
         let p: [Cdd; NPARAMS] = std::array::from_fn(|i| Cdd::from(p[i]));

@@ -28,6 +28,14 @@ pub trait System: Sync {
     fn evaluate_series(&self, _x: &[Series], _p: &[Series], _f: &mut [Series]) -> bool {
         false
     }
+    /// [`evaluate_series`](System::evaluate_series) truncated after `s²` ([`Series<3>`]): the
+    /// order-2 pass of the Taylor coefficients needs no `s³` term, and with three coefficients
+    /// it costs about 6/10 of the four-term pass, with the same coefficients bit for bit.
+    /// Returns `true`; a system that cannot (the default) returns `false` and the tracker runs
+    /// both passes on four-term series.
+    fn evaluate_series2(&self, _x: &[Series<3>], _p: &[Series<3>], _f: &mut [Series<3>]) -> bool {
+        false
+    }
     /// Writes `F(x; p)` computed in double-double arithmetic ([`Cdd`]) from the f64 inputs,
     /// rounded to `C64`, and returns `true`: a residual accurate to the last bit however much
     /// cancels, for Newton corrections beyond the f64 floor `κ·ε` (docs/homotopy.md §Extended

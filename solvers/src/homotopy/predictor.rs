@@ -147,6 +147,9 @@ pub(crate) fn taylor<S: System + ?Sized>(
         xser,
         pser,
         fser,
+        xser2,
+        pser2,
+        fser2,
         ..
     } = ws;
     let [x1, x2, x3, _] = k;
@@ -156,16 +159,32 @@ pub(crate) fn taylor<S: System + ?Sized>(
     for ((s, &x0), &v) in xser.iter_mut().zip(x.iter()).zip(x1.iter()) {
         *s = Series([x0, v, zero, zero]);
     }
-    for (order, out) in [(2, &mut *x2), (3, &mut *x3)] {
-        hom.sys.evaluate_series(xser, pser, fser);
-        for (o, v) in out.iter_mut().zip(fser.iter()) {
-            *o = -v.0[order];
+    // Order 2 on three-term series where the system can (the same coefficient, cheaper).
+    for (s, l) in xser2.iter_mut().zip(xser.iter()) {
+        *s = l.truncate();
+    }
+    for (s, l) in pser2.iter_mut().zip(pser.iter()) {
+        *s = l.truncate();
+    }
+    if hom.sys.evaluate_series2(xser2, pser2, fser2) {
+        for (o, v) in x2.iter_mut().zip(fser2.iter()) {
+            *o = -v.0[2];
         }
-        lu_solve(jac, *n, piv, out);
-        for (s, &v) in xser.iter_mut().zip(out.iter()) {
-            s.0[order] = v;
+    } else {
+        hom.sys.evaluate_series(xser, pser, fser);
+        for (o, v) in x2.iter_mut().zip(fser.iter()) {
+            *o = -v.0[2];
         }
     }
+    lu_solve(jac, *n, piv, x2);
+    for (s, &v) in xser.iter_mut().zip(x2.iter()) {
+        s.0[2] = v;
+    }
+    hom.sys.evaluate_series(xser, pser, fser);
+    for (o, v) in x3.iter_mut().zip(fser.iter()) {
+        *o = -v.0[3];
+    }
+    lu_solve(jac, *n, piv, x3);
     Ok(())
 }
 

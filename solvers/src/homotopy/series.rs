@@ -12,16 +12,31 @@ use std::ops::{Add, Mul, Neg, Sub};
 /// Number of coefficients kept (`s⁰ … s³`): enough for the Padé(2, 1) predictor.
 pub const SERIES_LEN: usize = 4;
 
-/// A power series in `s` truncated after `s³`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Series(pub [C64; SERIES_LEN]);
+/// A power series in `s` truncated after `s^{L−1}`: by default after `s³` ([`SERIES_LEN`]);
+/// `Series<3>` (after `s²`) is the cheaper number type of the order-2 pass of the Taylor
+/// coefficients ([`System::evaluate_series2`](super::System::evaluate_series2)), which needs
+/// no `s³` term: a product costs 6 complex products instead of 10, and its coefficients are the
+/// first three of the longer series' bit for bit (each is the same sum in the same order).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Series<const L: usize = SERIES_LEN>(pub [C64; L]);
 
-impl Series {
+impl<const L: usize> Default for Series<L> {
+    fn default() -> Self {
+        Series([C64::new(0.0, 0.0); L])
+    }
+}
+
+impl<const L: usize> Series<L> {
     /// The constant series `c`.
     pub fn constant(c: C64) -> Self {
-        let mut a = [C64::new(0.0, 0.0); SERIES_LEN];
+        let mut a = [C64::new(0.0, 0.0); L];
         a[0] = c;
         Series(a)
+    }
+
+    /// The first `K` coefficients (the series truncated after `s^{K−1}`, `K ≤ L`).
+    pub fn truncate<const K: usize>(&self) -> Series<K> {
+        Series(std::array::from_fn(|k| self.0[k]))
     }
 }
 
@@ -48,97 +63,99 @@ impl Ring for C64 {
     }
 }
 
-impl Ring for Series {
+impl<const L: usize> Ring for Series<L> {
     fn constant(c: f64) -> Self {
         Series::constant(C64::new(c, 0.0))
     }
 }
 
-impl Add for Series {
-    type Output = Series;
+impl<const L: usize> Add for Series<L> {
+    type Output = Series<L>;
     #[inline]
-    fn add(self, b: Series) -> Series {
+    fn add(self, b: Series<L>) -> Series<L> {
         Series(std::array::from_fn(|k| self.0[k] + b.0[k]))
     }
 }
 
-impl Sub for Series {
-    type Output = Series;
+impl<const L: usize> Sub for Series<L> {
+    type Output = Series<L>;
     #[inline]
-    fn sub(self, b: Series) -> Series {
+    fn sub(self, b: Series<L>) -> Series<L> {
         Series(std::array::from_fn(|k| self.0[k] - b.0[k]))
     }
 }
 
-impl Neg for Series {
-    type Output = Series;
+impl<const L: usize> Neg for Series<L> {
+    type Output = Series<L>;
     #[inline]
-    fn neg(self) -> Series {
+    fn neg(self) -> Series<L> {
         Series(self.0.map(|c| -c))
     }
 }
 
-impl Mul for Series {
-    type Output = Series;
-    /// The Cauchy product `c_k = Σ_{i ≤ k} a_i b_{k−i}`, truncated after `s³`.
+impl<const L: usize> Mul for Series<L> {
+    type Output = Series<L>;
+    /// The Cauchy product `c_k = Σ_{i ≤ k} a_i b_{k−i}`, truncated after `s^{L−1}`; each sum
+    /// from `i = 0` up, so a shorter series has the same leading coefficients bit for bit.
     #[inline]
-    fn mul(self, b: Series) -> Series {
+    fn mul(self, b: Series<L>) -> Series<L> {
         let (a, b) = (self.0, b.0);
-        Series([
-            a[0] * b[0],
-            a[0] * b[1] + a[1] * b[0],
-            a[0] * b[2] + a[1] * b[1] + a[2] * b[0],
-            a[0] * b[3] + a[1] * b[2] + a[2] * b[1] + a[3] * b[0],
-        ])
+        Series(std::array::from_fn(|k| {
+            let mut c = a[0] * b[k];
+            for i in 1..=k {
+                c += a[i] * b[k - i];
+            }
+            c
+        }))
     }
 }
 
-impl Add<f64> for Series {
-    type Output = Series;
+impl<const L: usize> Add<f64> for Series<L> {
+    type Output = Series<L>;
     #[inline]
-    fn add(mut self, c: f64) -> Series {
+    fn add(mut self, c: f64) -> Series<L> {
         self.0[0] += c;
         self
     }
 }
 
-impl Sub<f64> for Series {
-    type Output = Series;
+impl<const L: usize> Sub<f64> for Series<L> {
+    type Output = Series<L>;
     #[inline]
-    fn sub(mut self, c: f64) -> Series {
+    fn sub(mut self, c: f64) -> Series<L> {
         self.0[0] -= c;
         self
     }
 }
 
-impl Mul<f64> for Series {
-    type Output = Series;
+impl<const L: usize> Mul<f64> for Series<L> {
+    type Output = Series<L>;
     #[inline]
-    fn mul(self, c: f64) -> Series {
+    fn mul(self, c: f64) -> Series<L> {
         Series(self.0.map(|a| a * c))
     }
 }
 
-impl Add<Series> for f64 {
-    type Output = Series;
+impl<const L: usize> Add<Series<L>> for f64 {
+    type Output = Series<L>;
     #[inline]
-    fn add(self, a: Series) -> Series {
+    fn add(self, a: Series<L>) -> Series<L> {
         a + self
     }
 }
 
-impl Sub<Series> for f64 {
-    type Output = Series;
+impl<const L: usize> Sub<Series<L>> for f64 {
+    type Output = Series<L>;
     #[inline]
-    fn sub(self, a: Series) -> Series {
+    fn sub(self, a: Series<L>) -> Series<L> {
         -a + self
     }
 }
 
-impl Mul<Series> for f64 {
-    type Output = Series;
+impl<const L: usize> Mul<Series<L>> for f64 {
+    type Output = Series<L>;
     #[inline]
-    fn mul(self, a: Series) -> Series {
+    fn mul(self, a: Series<L>) -> Series<L> {
         a * self
     }
 }
@@ -181,5 +198,18 @@ mod tests {
         for (got, want) in f.0.iter().zip(expect) {
             assert!((got.re - want).abs() < 1e-15 && got.im == 0.0);
         }
+    }
+
+    /// The order-2 pass may run on `Series<3>`: its coefficients are the first three of the
+    /// four-term evaluation exactly (same sums, same order), for products, sums and constants.
+    #[test]
+    fn a_shorter_series_has_the_same_leading_coefficients_bit_for_bit() {
+        let a = Series([c(0.3, -1.2), c(2.0, 0.5), c(-0.7, 0.1), c(0.4, 0.9)]);
+        let b = Series([c(-1.1, 0.2), c(0.6, -0.3), c(1.5, 2.5), c(-0.2, 0.05)]);
+        let long = (a * b - 2.0 * a) * (b + 1.0) * a - b;
+        let (a3, b3): (Series<3>, Series<3>) = (a.truncate(), b.truncate());
+        let short = (a3 * b3 - 2.0 * a3) * (b3 + 1.0) * a3 - b3;
+        assert_eq!(short.0, long.truncate::<3>().0);
+        assert_ne!(long.0[3], c(0.0, 0.0));
     }
 }

@@ -19,6 +19,10 @@ pub struct Workspace {
     pub(crate) xser: Vec<Series>,
     pub(crate) pser: Vec<Series>,
     pub(crate) fser: Vec<Series>,
+    /// The same truncated after `s²`, for the order-2 pass ([`System::evaluate_series2`]).
+    pub(crate) xser2: Vec<Series<3>>,
+    pub(crate) pser2: Vec<Series<3>>,
+    pub(crate) fser2: Vec<Series<3>>,
     /// Residual `F(x; p)`, then the Newton update.
     pub(crate) f: Vec<C64>,
     /// Jacobian `∂F/∂x`, overwritten by its LU factors.
@@ -46,6 +50,9 @@ impl Workspace {
             xser: vec![Series::default(); n],
             pser: vec![Series::default(); m],
             fser: vec![Series::default(); n],
+            xser2: vec![Series::default(); n],
+            pser2: vec![Series::default(); m],
+            fser2: vec![Series::default(); n],
             f: vec![z; n],
             jac: vec![z; n * n],
             piv: vec![0; n],
