@@ -367,6 +367,28 @@ struct Candidate {
     forward: bool,
     source: usize,
     x: Vec<C64>,
+    /// Other arrivals `(edge, source)` at the same new `x` in the same batch (within the dedup
+    /// distance): one return path confirms them all, so each new solution costs one
+    /// confirmation however many edges reach it at once. If it is rejected, the first of them
+    /// becomes the candidate of the next batch.
+    also: Vec<(usize, usize)>,
+}
+
+/// Adds candidate `c` to the batch `next`, or, when a candidate at the same node already holds
+/// the same point (within `tol`, [`relative_distance`]), to that one's other arrivals. A linear
+/// scan: a batch holds at most the new solutions of one saturation round, and each costs a
+/// path (~10 ms), far more than the comparisons.
+fn propose(next: &mut Vec<Candidate>, c: Candidate, tol: f64) {
+    match next
+        .iter_mut()
+        .find(|o| o.forward == c.forward && relative_distance(&o.x, &c.x) <= tol)
+    {
+        Some(o) => {
+            o.also.push((c.edge, c.source));
+            o.also.extend(c.also);
+        }
+        None => next.push(c),
+    }
 }
 
 /// What each edge did to the solutions it carried, to detect path jumps: tracked without a
@@ -604,10 +626,14 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 match task.kind {
                     TaskKind::Send(source) => {
                         if let Some(c) = self.arrive(task, source, r) {
-                            next.push(c);
+                            self.propose(&mut next, c);
                         }
                     }
-                    TaskKind::Confirm(i) => self.confirm(&mut candidates[i], &r.x),
+                    TaskKind::Confirm(i) => {
+                        if let Some(c) = self.confirm(&mut candidates[i], &r.x) {
+                            self.propose(&mut next, c);
+                        }
+                    }
                 }
             }
             candidates = next;
@@ -677,23 +703,45 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                     forward: task.forward,
                     source,
                     x: r.x,
+                    also: Vec::new(),
                 })
             }
         }
         None
     }
 
+    /// [`propose`] with the dedup distance of the run.
+    fn propose(&self, next: &mut Vec<Candidate>, c: Candidate) {
+        propose(next, c, self.opts.dedup_tol);
+    }
+
     /// The path back from candidate `c` ended at `back`: `c` joins its node's set if that is
-    /// the solution it came from.
-    fn confirm(&mut self, c: &mut Candidate, back: &[C64]) {
+    /// the solution it came from, with the pairs of its other arrivals recorded; otherwise it
+    /// is a rejected jump, and the first other arrival (if any) is returned to be confirmed
+    /// in the next batch.
+    fn confirm(&mut self, c: &mut Candidate, back: &[C64]) -> Option<Candidate> {
         let tol = self.opts.dedup_tol;
         let (source, target) = self.nodes(c.forward);
         if relative_distance(back, &source.points()[c.source]) > tol {
             self.rejected += 1;
-            return;
+            if c.also.is_empty() {
+                return None;
+            }
+            let (edge, source) = c.also.remove(0);
+            return Some(Candidate {
+                edge,
+                forward: c.forward,
+                source,
+                x: std::mem::take(&mut c.x),
+                also: std::mem::take(&mut c.also),
+            });
         }
         let (j, _) = target.insert_index(std::mem::take(&mut c.x));
         self.record(c.edge, c.forward, c.source, j);
+        for (edge, source) in std::mem::take(&mut c.also) {
+            self.record(edge, c.forward, source, j);
+        }
+        None
     }
 
     /// Saturates, adding loops until [`MonodromyOptions::stagnation_loops`] consecutive new
@@ -761,10 +809,41 @@ pub fn monodromy_solve<S: System + ?Sized>(
 
 #[cfg(test)]
 mod tests {
-    use super::EdgeMaps;
+    use super::{propose, Candidate, EdgeMaps, C64};
 
     /// A bijective edge records no conflict whichever direction comes first; a second start
     /// sent to the same endpoint, or an endpoint sent back elsewhere, is one conflict each.
+    #[test]
+    fn arrivals_at_one_new_point_in_a_batch_share_one_confirmation() {
+        let point = |v: f64| vec![C64::new(v, 0.5), C64::new(-1.0, v)];
+        let cand = |edge, forward, source, x| Candidate {
+            edge,
+            forward,
+            source,
+            x,
+            also: Vec::new(),
+        };
+        let mut next = Vec::new();
+        propose(&mut next, cand(0, true, 3, point(2.0)), 1e-6);
+        // The same point from another edge (within the distance), and from another node.
+        propose(&mut next, cand(2, true, 7, point(2.0 + 1e-9)), 1e-6);
+        propose(&mut next, cand(1, false, 3, point(2.0)), 1e-6);
+        // Another point.
+        propose(&mut next, cand(1, true, 4, point(2.1)), 1e-6);
+        let summary: Vec<_> = next
+            .iter()
+            .map(|c| (c.edge, c.forward, c.source, c.also.clone()))
+            .collect();
+        assert_eq!(
+            summary,
+            [
+                (0, true, 3, vec![(2, 7)]),
+                (1, false, 3, vec![]),
+                (1, true, 4, vec![]),
+            ]
+        );
+    }
+
     #[test]
     fn an_edge_that_is_not_a_bijection_is_a_path_jump() {
         let mut m = EdgeMaps::default();
