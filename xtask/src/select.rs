@@ -24,11 +24,11 @@ use solver_gen::codegen::PRACTICAL_SOLVERS;
 use solver_gen::counts::{self, ClassResult, Job};
 use solver_gen::enumeration::{self, canonical_kept, Class};
 use solver_gen::formulation::{Formulation, Parametrization};
-use solver_gen::monodromy::MonodromyOptions;
+use solver_gen::monodromy::{relative_distance, MonodromyOptions};
 use solver_gen::prior::Prior;
 use solvers::evaluate::{self, Intrinsics, Options, Row};
 use solvers::homotopy::{
-    track_all, ParameterPath, PathResult, Series, System, TrackerOptions, C64, DUPLICATE_TOL,
+    track_all, ParameterPath, Series, System, TrackerOptions, C64, DUPLICATE_TOL,
     SINGULAR_CONDITION_AT_NODES,
 };
 use solvers::online::{SolveError, Solver};
@@ -416,7 +416,8 @@ pub fn run_monodromy(
 /// [`START_TOL`](solvers::homotopy::START_TOL)), then the endgame's refinement to
 /// `FINAL_TOL` and its condition test at the monodromy nodes' threshold
 /// ([`SINGULAR_CONDITION_AT_NODES`](solvers::homotopy::SINGULAR_CONDITION_AT_NODES)), and
-/// the refined point must be the one it started from ([`DUPLICATE_TOL`]). The refined points
+/// the refined point must be the one it started from (within [`DUPLICATE_TOL`] by the
+/// monodromy's dedup distance, [`relative_distance`]). The refined points
 /// are stored. Any solution that fails makes it an error: a partial set would silently lose
 /// solutions, and the caller then runs monodromy instead.
 pub fn derive_start_data(
@@ -450,23 +451,19 @@ pub fn derive_start_data(
         singular_condition: SINGULAR_CONDITION_AT_NODES,
         ..TrackerOptions::default()
     };
+    let (kept, dropped) = (form.kept().to_vec(), form.dropped_names());
     let ends = track_all(
-        &Evaluator::of(form.clone()),
+        &Evaluator::of(form),
         &starts,
         &ParameterPath::segment(p0.clone(), p0),
         &opts,
     )
     .map_err(|e| failed(e.to_string()))?;
-    let moved = |r: &PathResult, x: &[C64]| {
-        r.x.iter()
-            .zip(x)
-            .any(|(a, b)| (a - b).norm() > DUPLICATE_TOL * b.norm().max(1.0))
-    };
     let bad: Vec<String> = ends
         .iter()
         .zip(&starts)
         .enumerate()
-        .filter(|(_, (r, x))| !r.is_success() || moved(r, x))
+        .filter(|(_, (r, x))| !r.is_success() || relative_distance(&r.x, x) > DUPLICATE_TOL)
         .map(|(i, (r, _))| format!("{i} ({:?}, condition {:.1e})", r.status, r.condition))
         .collect();
     if !bad.is_empty() {
@@ -480,8 +477,8 @@ pub fn derive_start_data(
     let data = StartData {
         generator_version: env!("CARGO_PKG_VERSION").to_string(),
         name: label.clone(),
-        kept: form.kept().to_vec(),
-        dropped: form.dropped_names(),
+        kept,
+        dropped,
         solutions: ends
             .iter()
             .map(|r| r.x.iter().map(|z| (z.re, z.im)).collect())

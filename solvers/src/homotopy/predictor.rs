@@ -167,25 +167,26 @@ pub(crate) fn taylor<S: System + ?Sized>(
         *s = l.truncate();
     }
     if hom.sys.evaluate_series2(xser2, pser2, fser2) {
-        for (o, v) in x2.iter_mut().zip(fser2.iter()) {
-            *o = -v.0[2];
-        }
+        negated_coefficient(fser2, 2, x2);
     } else {
         hom.sys.evaluate_series(xser, pser, fser);
-        for (o, v) in x2.iter_mut().zip(fser.iter()) {
-            *o = -v.0[2];
-        }
+        negated_coefficient(fser, 2, x2);
     }
     lu_solve(jac, *n, piv, x2);
     for (s, &v) in xser.iter_mut().zip(x2.iter()) {
         s.0[2] = v;
     }
     hom.sys.evaluate_series(xser, pser, fser);
-    for (o, v) in x3.iter_mut().zip(fser.iter()) {
-        *o = -v.0[3];
-    }
+    negated_coefficient(fser, 3, x3);
     lu_solve(jac, *n, piv, x3);
     Ok(())
+}
+
+/// `out_i = −[f_i]_k`: the right-hand side `−[F(…)]_k` of the order-`k` Taylor equation.
+fn negated_coefficient<const L: usize>(f: &[Series<L>], k: usize, out: &mut [C64]) {
+    for (o, v) in out.iter_mut().zip(f) {
+        *o = -v.0[k];
+    }
 }
 
 /// The Padé(2, 1) prediction at `t + h` from the Taylor coefficients in `ws.k` ([`taylor`]),
