@@ -11,7 +11,8 @@
 //! `CT` = corrector tolerance, `MI` = corrector iterations, `BEND=0` = re-runs along the same
 //! path (default 1: a new bend), `DETOUR=0` = no re-runs through complex `t` and no repair
 //! (default 1, as `solvers::online` does), `RETRIES` = re-runs of a failed path (default `RETRIES`), `MOVE=s` = first move the start system to a random
-//! complex node of modulus ~s.
+//! complex node of modulus ~s, `NPATHS=n` = only the first `n` start solutions, `PATH_ONLY=i` =
+//! only start solution `i`.
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
 use solver_gen::formulation::Formulation;
@@ -33,6 +34,9 @@ fn knob<T: std::str::FromStr>(name: &str, default: T) -> T {
 
 /// The 10, 50, 90, 99 and 100 % quantiles of `values`.
 fn quantiles(mut values: Vec<f64>) -> String {
+    if values.is_empty() {
+        return "none".into();
+    }
     values.sort_by(f64::total_cmp);
     let n = values.len();
     [0.1, 0.5, 0.9, 0.99, 1.0]
@@ -87,6 +91,10 @@ fn run<S: System>(sys: &S, data: StartData) {
     };
     let (mut p0, mut sols) = (data.start_parameters_c(), data.solutions_c());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    sols.truncate(knob("NPATHS", usize::MAX));
+    if let Ok(i) = std::env::var("PATH_ONLY") {
+        sols = vec![sols[i.parse::<usize>().unwrap()].clone()];
+    }
     let defaults = TrackerOptions::default();
     let target = knob("PT", defaults.predictor_error_target);
     let opts = TrackerOptions {
@@ -179,6 +187,16 @@ fn run<S: System>(sys: &S, data: StartData) {
         );
         let conds = res.iter().filter(|r| r.is_success()).map(|r| r.condition);
         println!("  end conditions: {}", quantiles(conds.collect()));
+        for (i, r) in res
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.status.is_failure())
+        {
+            println!(
+                "  failed path {i}: {:?} at t={:.4}, condition at the start {:.2e}",
+                r.status, r.t, at_start[i].condition
+            );
+        }
         let mut shown: BTreeMap<String, usize> = BTreeMap::new();
         for r in res.iter().filter(|r| {
             let n = shown.entry(format!("{:?}", r.status)).or_default();

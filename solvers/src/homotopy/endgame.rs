@@ -9,7 +9,9 @@
 //!   are regular). An endpoint is declared [`Singular`](PathStatus::Singular) when its condition
 //!   number exceeds [`SINGULAR_CONDITION`], when Newton at `t = 1` does not converge to
 //!   [`FINAL_TOL`], or when the step size collapses within [`ENDGAME_ZONE`] of `t = 1` (paths
-//!   converging to a multiple root slow down geometrically as they approach it).
+//!   converging to a multiple root slow down geometrically as they approach it); a collapse
+//!   there with `‖x‖_∞` past `√AT_INFINITY_NORM` is a path to infinity. A collapse before the
+//!   zone is a failure ([`classify_stop`]).
 //! - **Re-runs:** a failed path is tracked again from the start with [`careful`] settings, along
 //!   a new random complex bend of relative size [`BEND_SCALE`].
 
@@ -132,7 +134,12 @@ pub(crate) fn finish<S: System + ?Sized>(
     }
 }
 
-/// The status of a path that stopped at `t < 1` with the step loop's `status`.
+/// The status of a path that stopped at `t < 1` with the step loop's `status`. Only within
+/// [`ENDGAME_ZONE`] of `t = 1` is a stall a diagnosis of the endpoint: a path to infinity
+/// (past `√at_infinity_norm`, half the orders of magnitude of divergence) or to a singular
+/// root. Before it, the parameters are generic and the path has a regular continuation, so a
+/// stall is a tracking failure whatever `‖x‖` is (until session 10 a large `‖x‖` anywhere made
+/// it "at infinity", which hid paths that crawled at `t = 0.03`).
 pub(crate) fn classify_stop<S: System + ?Sized>(
     _hom: &Homotopy<S>,
     ws: &Workspace,
@@ -141,13 +148,11 @@ pub(crate) fn classify_stop<S: System + ?Sized>(
     opts: &TrackerOptions,
 ) -> PathStatus {
     match status {
-        PathStatus::StepSizeUnderflow | PathStatus::MaxSteps => {
+        PathStatus::StepSizeUnderflow | PathStatus::MaxSteps if 1.0 - t < ENDGAME_ZONE => {
             if max_abs(&ws.x) > opts.at_infinity_norm.sqrt() {
                 PathStatus::AtInfinity
-            } else if 1.0 - t < ENDGAME_ZONE {
-                PathStatus::Singular
             } else {
-                status
+                PathStatus::Singular
             }
         }
         other => other,

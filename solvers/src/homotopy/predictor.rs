@@ -54,23 +54,19 @@ type Parts<'b> = (
     &'b mut [C64],
 );
 
-/// Writes `ẋ(x, t)` into `out`. When `factored` is true, `ws.jac` already holds the LU factors
-/// of `∂F/∂x` at (a point within corrector accuracy of) `(x, t)` and is reused.
+/// Writes `ẋ(x, t)` into `out`, leaving the LU factors of `∂F/∂x` at `(x, t)` in `jac`.
 fn tangent<S: System + ?Sized>(
     hom: &Homotopy<S>,
     t: f64,
     x: &[C64],
-    factored: bool,
     parts: Parts,
     out: &mut [C64],
 ) -> Result<(), ZeroPivot> {
     let (jac, piv, f, p, dp) = parts;
     let n = x.len();
     hom.params(t, p);
-    if !factored {
-        hom.sys.evaluate(x, p, f, jac);
-        lu_factor(jac, n, piv)?;
-    }
+    hom.sys.evaluate(x, p, f, jac);
+    lu_factor(jac, n, piv)?;
     velocity(hom.path, hom.bend, t, dp);
     hom.sys.evaluate_dp(x, p, dp, out);
     lu_solve(jac, n, piv, out);
@@ -83,15 +79,13 @@ fn tangent<S: System + ?Sized>(
 /// One RK4 step of size `h` from `(ws.x, t)`; the prediction is left in `ws.xs`.
 ///
 /// `k1_ready` says `ws.k[0]` already holds `ẋ(ws.x, t)` (after a rejected step nothing at
-/// `(x, t)` changed); `lu_ready` says `ws.jac` holds the factors at `(x, t)` from the last
-/// corrector iteration.
+/// `(x, t)` changed); otherwise it is computed with the Jacobian factored at `(x, t)`.
 pub(crate) fn rk4<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
     t: f64,
     h: f64,
     k1_ready: bool,
-    lu_ready: bool,
 ) -> Result<(), ZeroPivot> {
     let Workspace {
         x,
@@ -106,7 +100,7 @@ pub(crate) fn rk4<S: System + ?Sized>(
     } = ws;
     let [k1, k2, k3, k4] = k;
     if !k1_ready {
-        tangent(hom, t, x, lu_ready, (jac, piv, f, p, dp), k1)?;
+        tangent(hom, t, x, (jac, piv, f, p, dp), k1)?;
     }
     let stage = |xs: &mut [C64], k: &[C64], c: f64| {
         for ((s, &xi), &ki) in xs.iter_mut().zip(x.iter()).zip(k) {
@@ -114,11 +108,11 @@ pub(crate) fn rk4<S: System + ?Sized>(
         }
     };
     stage(xs, k1, 0.5 * h);
-    tangent(hom, t + 0.5 * h, xs, false, (jac, piv, f, p, dp), k2)?;
+    tangent(hom, t + 0.5 * h, xs, (jac, piv, f, p, dp), k2)?;
     stage(xs, k2, 0.5 * h);
-    tangent(hom, t + 0.5 * h, xs, false, (jac, piv, f, p, dp), k3)?;
+    tangent(hom, t + 0.5 * h, xs, (jac, piv, f, p, dp), k3)?;
     stage(xs, k3, h);
-    tangent(hom, t + h, xs, false, (jac, piv, f, p, dp), k4)?;
+    tangent(hom, t + h, xs, (jac, piv, f, p, dp), k4)?;
     let c = h / 6.0;
     for i in 0..x.len() {
         xs[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * c;
@@ -127,13 +121,14 @@ pub(crate) fn rk4<S: System + ?Sized>(
 }
 
 /// The Taylor coefficients `x₁, x₂, x₃` of the path through `(ws.x, t)` into `ws.k[0..3]`
-/// (module documentation). `lu_ready` as for [`rk4`]; afterwards `ws.jac` holds the LU factors
-/// of `∂F/∂x` at `(ws.x, t)`.
+/// (module documentation), with `∂F/∂x` evaluated and factored at `(ws.x, t)` itself (docs/
+/// homotopy.md §Predictor: the factors the corrector leaves are those of the last-but-one
+/// iterate, and on ill-conditioned stretches they give tangents wrong by 100 %); afterwards
+/// `ws.jac` holds those factors.
 pub(crate) fn taylor<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
     t: f64,
-    lu_ready: bool,
 ) -> Result<(), ZeroPivot> {
     let Workspace {
         n,
@@ -153,7 +148,7 @@ pub(crate) fn taylor<S: System + ?Sized>(
         ..
     } = ws;
     let [x1, x2, x3, _] = k;
-    tangent(hom, t, x, lu_ready, (jac, piv, f, p, dp), x1)?;
+    tangent(hom, t, x, (jac, piv, f, p, dp), x1)?;
     series(hom.path, hom.bend, t, pser);
     let zero = C64::new(0.0, 0.0);
     for ((s, &x0), &v) in xser.iter_mut().zip(x.iter()).zip(x1.iter()) {

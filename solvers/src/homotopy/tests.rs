@@ -151,7 +151,7 @@ fn taylor_coefficients_match_the_binomial_series() {
         path: &path,
         bend: None,
     };
-    taylor(&hom, &mut ws, t, false).unwrap();
+    taylor(&hom, &mut ws, t).unwrap();
     let mut binom = 1.0;
     for k in 1..=3 {
         binom *= (0.5 - (k - 1) as f64) / k as f64;
@@ -214,6 +214,25 @@ fn a_path_to_infinity_is_detected_and_the_other_succeeds() {
     assert!(statuses.contains(&PathStatus::AtInfinity), "{res:?}");
     let ok = res.iter().find(|r| r.is_success()).unwrap();
     assert!(close(&ok.x, &[c(2.0, 0.0)], 1e-12));
+}
+
+/// A stall before the endgame zone is a failure, however large the solution: `x = b` with
+/// `b` from 1e5 to 2e5 (past `√AT_INFINITY_NORM`), stopped after two steps.
+#[test]
+fn a_stall_before_the_endgame_zone_is_a_failure_even_for_a_large_solution() {
+    let path = ParameterPath::segment(
+        vec![c(0.0, 0.0), c(1e5, 0.0)],
+        vec![c(0.0, 0.0), c(2e5, 0.0)],
+    );
+    let opts = TrackerOptions {
+        max_steps: 2,
+        retries: 0,
+        ..TrackerOptions::default()
+    };
+    let r = track(&Quadratic, &[c(1e5, 0.0)], &path, &opts).unwrap();
+    assert!(r.t < 0.5, "{r:?}");
+    assert_eq!(r.status, PathStatus::MaxSteps, "{r:?}");
+    assert!(r.status.is_failure());
 }
 
 #[test]

@@ -305,8 +305,7 @@ impl Correction {
 }
 
 /// Newton's method at `t` from `ws.xs`, in place, accepting only a contracting iteration.
-/// With `extended` the residual is evaluated in double-double. On success `ws.jac` holds the
-/// LU factors at the last-but-one iterate.
+/// With `extended` the residual is evaluated in double-double.
 pub(crate) fn correct<S: System + ?Sized>(
     hom: &Homotopy<S>,
     ws: &mut Workspace,
@@ -397,7 +396,7 @@ pub(crate) fn step_loop<S: System + ?Sized>(
         cap
     };
     let (mut t, mut h) = (0.0_f64, opts.initial_step);
-    let (mut k1_ready, mut lu_ready) = (false, false);
+    let mut k1_ready = false;
     while t < 1.0 {
         if counters.steps + counters.rejected >= opts.max_steps {
             return Loop::Stopped(t, PathStatus::MaxSteps);
@@ -406,14 +405,10 @@ pub(crate) fn step_loop<S: System + ?Sized>(
         let t_next = if h >= 1.0 - t { 1.0 } else { t + h };
         let predicted = match predictor {
             Predictor::Pade => {
-                let coefficients = if k1_ready {
-                    Ok(())
-                } else {
-                    taylor(hom, ws, t, lu_ready)
-                };
+                let coefficients = if k1_ready { Ok(()) } else { taylor(hom, ws, t) };
                 coefficients.map(|()| pade(ws, t_next - t))
             }
-            Predictor::RungeKutta => rk4(hom, ws, t, t_next - t, k1_ready, lu_ready),
+            Predictor::RungeKutta => rk4(hom, ws, t, t_next - t, k1_ready),
         };
         // The derivatives at `(x, t)` survive a rejected step (nothing there changed) unless
         // computing them failed.
@@ -430,7 +425,7 @@ pub(crate) fn step_loop<S: System + ?Sized>(
                 }
                 t = t_next;
                 ws.x.copy_from_slice(&ws.xs);
-                (k1_ready, lu_ready) = (false, true);
+                k1_ready = false;
                 let growth = if first > 0.0 {
                     0.9 * (target / first).powf(exponent)
                 } else {
@@ -445,12 +440,10 @@ pub(crate) fn step_loop<S: System + ?Sized>(
                 // The rounding floor of the f64 residual: retry the same step with an exact
                 // residual rather than shrink it (docs/homotopy.md §Extended precision).
                 counters.rejected += 1;
-                lu_ready = false;
                 extended = true;
             }
             Correction::Rejected { first, .. } => {
                 counters.rejected += 1;
-                lu_ready = false;
                 let shrink = if first.is_finite() && first > reject_ratio * target {
                     0.9 * (target / first).powf(exponent)
                 } else {
