@@ -12,6 +12,7 @@ pub mod drawing;
 pub mod enumeration;
 pub mod error;
 pub mod formulation;
+pub mod instances;
 pub mod kruppa;
 pub mod monodromy;
 pub mod poly;

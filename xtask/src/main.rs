@@ -5,6 +5,7 @@ mod counts;
 mod draw;
 mod evaluate;
 mod generate;
+mod instances;
 mod kruppa;
 mod monodromy;
 mod select;
@@ -16,7 +17,7 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     name = "xtask",
-    about = "Offline jobs of autocal: tables, draw, monodromy, generate, generate-kruppa, evaluate, select"
+    about = "Offline jobs of autocal: tables, draw, monodromy, generate, generate-kruppa, evaluate, select, instances"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -39,6 +40,8 @@ enum Command {
     GenerateKruppa(kruppa::KruppaArgs),
     /// The choice among tied minimal relaxations by mean reprojection error (SM §11.1).
     Select(select::Args),
+    /// Start data tracked to random real instances: failed paths, true solution found.
+    Instances(instances::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Command::Generate(args) => generate::run(&args),
         Command::GenerateKruppa(args) => kruppa::run(&args),
         Command::Select(args) => select::run(&args).map_err(|e| e.to_string()),
+        Command::Instances(args) => instances::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,219 @@
+//! Start data tracked to random real instances: the check of issue 3 that at least 99.9 % of
+//! the paths end with a status that is not a failure and that the true solution is always
+//! among the endpoints (docs/homotopy.md §Real instances).
+//!
+//! Instance `i` of seed `s` is a random real problem–solution pair of the relaxation
+//! ([`synthetic::pair`], its own random generator seeded from `(s, i)`), so every run, shard
+//! and resumed job sees the same instances; one result per instance, so a job can write them
+//! one by one and skip finished ones.
+
+use crate::formulation::Formulation;
+use crate::monodromy::relative_distance;
+use crate::synthetic;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use solvers::homotopy::{duplicates, repair_detours, track_all, HomotopyError, ParameterPath};
+use solvers::homotopy::{PathStatus, System, TrackerOptions, C64, DUPLICATE_TOL};
+use std::collections::BTreeMap;
+
+/// How one instance went.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct InstanceResult {
+    /// Name of the start data (`StartData::name`).
+    pub start: String,
+    pub seed: u64,
+    pub index: usize,
+    pub paths: usize,
+    /// Paths whose status is a tracking failure ([`PathStatus::is_failure`]).
+    pub failures: usize,
+    /// Paths per status (`Success`, `AtInfinity`, …).
+    pub statuses: BTreeMap<String, usize>,
+    /// Successful endpoints that an earlier path had reached (re-runs along other paths).
+    pub duplicates: usize,
+    /// Accepted steps over all paths.
+    pub steps: usize,
+    /// Accepted steps of the paths of each status.
+    pub steps_by_status: BTreeMap<String, usize>,
+    /// The `t` at which each failed path stopped (a failure at `t ≈ 1` is an endpoint the
+    /// endgame could not classify, one before is a failure of the tracking itself).
+    pub failed_at: Vec<f64>,
+    /// Whether a successful endpoint is the true solution (relative distance ≤
+    /// [`DUPLICATE_TOL`], the distance under which two endpoints are one solution).
+    pub found: bool,
+    /// The relative distance of the closest successful endpoint to the true solution.
+    pub closest: f64,
+    pub seconds: f64,
+}
+
+/// The random generator of instance `index` of `seed` (independent streams per instance).
+fn instance_rng(seed: u64, index: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index as u64);
+    rng
+}
+
+/// Tracks every start solution of `starts` at `p0` to instance `index` of `seed` of `form`,
+/// evaluated by `system` (the formulation itself or its generated module), with `opts` (and,
+/// where they take detours, [`repair_detours`] afterwards, as the online solvers do).
+pub fn run_instance(
+    form: &Formulation,
+    system: &dyn System,
+    name: &str,
+    (p0, starts): (&[C64], &[Vec<C64>]),
+    seed: u64,
+    index: usize,
+    opts: &TrackerOptions,
+) -> Result<InstanceResult, HomotopyError> {
+    let clock = std::time::Instant::now();
+    let pair = synthetic::pair::<f64, _>(form, &mut instance_rng(seed, index));
+    let p1: Vec<C64> = pair.p.iter().map(|&v| C64::new(v, 0.0)).collect();
+    let truth: Vec<C64> = pair.x.iter().map(|&v| C64::new(v, 0.0)).collect();
+    let path = ParameterPath::segment(p0.to_vec(), p1);
+    let mut results = track_all(system, starts, &path, opts)?;
+    if opts.detour {
+        repair_detours(system, starts, &path, opts, &mut results)?;
+    }
+    let (mut statuses, mut steps_by_status) = (BTreeMap::new(), BTreeMap::new());
+    for r in &results {
+        *statuses.entry(format!("{:?}", r.status)).or_insert(0) += 1;
+        *steps_by_status
+            .entry(format!("{:?}", r.status))
+            .or_insert(0) += r.steps;
+    }
+    let closest = results
+        .iter()
+        .filter(|r| r.status == PathStatus::Success)
+        .map(|r| relative_distance(&r.x, &truth))
+        .fold(f64::INFINITY, f64::min);
+    Ok(InstanceResult {
+        start: name.to_string(),
+        seed,
+        index,
+        paths: results.len(),
+        failures: results.iter().filter(|r| r.status.is_failure()).count(),
+        duplicates: duplicates(&results).iter().filter(|&&d| d).count(),
+        statuses,
+        steps: results.iter().map(|r| r.steps).sum(),
+        steps_by_status,
+        failed_at: results
+            .iter()
+            .filter(|r| r.status.is_failure())
+            .map(|r| r.t)
+            .collect(),
+        found: closest <= DUPLICATE_TOL,
+        closest,
+        seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// The figures of a set of instances.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Summary {
+    pub instances: usize,
+    pub paths: usize,
+    pub failures: usize,
+    /// `failures / paths`.
+    pub failure_rate: f64,
+    /// Instances whose true solution is not among the successful endpoints.
+    pub missed: usize,
+    pub steps_per_path: f64,
+    /// Paths per status over all instances.
+    pub statuses: BTreeMap<String, usize>,
+    /// Successful endpoints an earlier path of their instance had reached.
+    pub duplicates: usize,
+    /// The largest number of failed paths of one instance.
+    pub worst_instance_failures: usize,
+    pub seconds: f64,
+}
+
+/// Sums `results` up.
+pub fn summarize(results: &[InstanceResult]) -> Summary {
+    let paths: usize = results.iter().map(|r| r.paths).sum();
+    let failures: usize = results.iter().map(|r| r.failures).sum();
+    let steps: usize = results.iter().map(|r| r.steps).sum();
+    let mut statuses = BTreeMap::new();
+    for (k, v) in results.iter().flat_map(|r| &r.statuses) {
+        *statuses.entry(k.clone()).or_insert(0) += v;
+    }
+    Summary {
+        instances: results.len(),
+        paths,
+        failures,
+        failure_rate: failures as f64 / paths.max(1) as f64,
+        missed: results.iter().filter(|r| !r.found).count(),
+        steps_per_path: steps as f64 / paths.max(1) as f64,
+        statuses,
+        duplicates: results.iter().map(|r| r.duplicates).sum(),
+        worst_instance_failures: results.iter().map(|r| r.failures).max().unwrap_or(0),
+        seconds: results.iter().map(|r| r.seconds).sum(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formulation::Parametrization;
+    use crate::monodromy::{MonodromyOptions, MonodromyResult};
+    use crate::trace_test::solve_formulation;
+
+    /// `11000` M = 2 without `d12_45` and its 20 solutions by monodromy.
+    fn calibrated_two_views() -> (Formulation, MonodromyResult) {
+        let form = Formulation::dropping(
+            "11000".parse().unwrap(),
+            2,
+            Parametrization::Omega,
+            &["d12_45"],
+        )
+        .unwrap();
+        let (mono, _) = solve_formulation(&form, &MonodromyOptions::default(), false).unwrap();
+        assert_eq!(mono.solutions.len(), 20);
+        (form, mono)
+    }
+
+    /// `11000` M = 2 (20 solutions): complete start data by monodromy, then three real
+    /// instances, each found by a successful path; the same instance is drawn again for the
+    /// same `(seed, index)` and another one for another index.
+    #[test]
+    fn complete_start_data_find_the_true_solution_of_each_instance() {
+        let (form, mono) = calibrated_two_views();
+        let (p0, starts) = (mono.parameters.clone(), mono.solutions.clone());
+        let opts = TrackerOptions::default();
+        let results: Vec<InstanceResult> = (0..3)
+            .map(|i| run_instance(&form, &form, "t", (&p0, &starts), 7, i, &opts).unwrap())
+            .collect();
+        let again = run_instance(&form, &form, "t", (&p0, &starts), 7, 1, &opts).unwrap();
+        assert_eq!(again.closest, results[1].closest);
+        assert_ne!(results[0].closest, results[1].closest);
+        let s = summarize(&results);
+        assert_eq!((s.instances, s.paths, s.missed), (3, 60, 0));
+        assert!(results.iter().all(|r| r.found && r.closest < 1e-10));
+        assert_eq!(s.statuses.values().sum::<usize>(), 60);
+    }
+
+    /// Without the true solution's path the instance is reported missed.
+    #[test]
+    fn an_instance_is_missed_when_no_start_solution_leads_to_the_truth() {
+        let (form, mono) = calibrated_two_views();
+        let p0 = mono.parameters.clone();
+        let opts = TrackerOptions::default();
+        let full = run_instance(&form, &form, "t", (&p0, &mono.solutions), 3, 0, &opts).unwrap();
+        assert!(full.found);
+        // Drop the start solution whose path reaches the truth (the closest endpoint).
+        let path_of_truth = (0..mono.solutions.len())
+            .find(|&k| {
+                let one = [mono.solutions[k].clone()];
+                let r = run_instance(&form, &form, "t", (&p0, &one), 3, 0, &opts).unwrap();
+                r.found
+            })
+            .unwrap();
+        let mut rest = mono.solutions.clone();
+        rest.remove(path_of_truth);
+        let partial = run_instance(&form, &form, "t", (&p0, &rest), 3, 0, &opts).unwrap();
+        assert!(
+            !partial.found && partial.closest > 1e-3,
+            "{}",
+            partial.closest
+        );
+        assert_eq!(summarize(&[full, partial]).missed, 1);
+    }
+}
