@@ -75,11 +75,15 @@ pub fn run_instance(
     }
     let (mut statuses, mut steps_by_status) = (BTreeMap::new(), BTreeMap::new());
     for r in &results {
-        *statuses.entry(format!("{:?}", r.status)).or_insert(0) += 1;
-        *steps_by_status
-            .entry(format!("{:?}", r.status))
-            .or_insert(0) += r.steps;
+        let key = format!("{:?}", r.status);
+        *steps_by_status.entry(key.clone()).or_insert(0) += r.steps;
+        *statuses.entry(key).or_insert(0) += 1;
     }
+    let failed_at: Vec<f64> = results
+        .iter()
+        .filter(|r| r.status.is_failure())
+        .map(|r| r.t)
+        .collect();
     let closest = results
         .iter()
         .filter(|r| r.status == PathStatus::Success)
@@ -90,16 +94,12 @@ pub fn run_instance(
         seed,
         index,
         paths: results.len(),
-        failures: results.iter().filter(|r| r.status.is_failure()).count(),
+        failures: failed_at.len(),
         duplicates: duplicates(&results).iter().filter(|&&d| d).count(),
         statuses,
         steps: results.iter().map(|r| r.steps).sum(),
         steps_by_status,
-        failed_at: results
-            .iter()
-            .filter(|r| r.status.is_failure())
-            .map(|r| r.t)
-            .collect(),
+        failed_at,
         found: closest <= DUPLICATE_TOL,
         closest,
         seconds: clock.elapsed().as_secs_f64(),

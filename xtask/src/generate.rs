@@ -40,7 +40,7 @@ pub fn compiled_evaluator(form: &Formulation) -> Option<&'static dyn System> {
 
 /// The fastest evaluator of `form`: its compiled module (see [`compiled_evaluator`]), else the
 /// interpreted formulation itself.
-fn evaluator(form: &Formulation) -> &dyn System {
+pub fn evaluator(form: &Formulation) -> &dyn System {
     compiled_evaluator(form).unwrap_or(form)
 }
 

@@ -2,12 +2,11 @@
 //! instance, resumable and sharded (docs/homotopy.md §Real instances). The work is
 //! `solver_gen::instances`.
 
-use crate::generate::compiled_evaluator;
+use crate::generate::evaluator;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use solver_gen::counts::Shard;
 use solver_gen::formulation::Formulation;
 use solver_gen::instances::{run_instance, summarize, InstanceResult};
-use solvers::homotopy::System;
 use solvers::start_data::StartData;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -78,31 +77,29 @@ pub fn run(args: &Args) -> Result<(), String> {
         data.kept.clone(),
     )
     .map_err(|e| e.to_string())?;
-    let system: &dyn System = compiled_evaluator(&form).unwrap_or(&form);
+    let system = evaluator(&form);
     let (p0, starts) = (data.start_parameters_c(), data.solutions_c());
     let mine: Vec<usize> = (0..args.count)
         .skip(args.shard.index)
         .step_by(args.shard.count)
         .collect();
-    if !args.summary_only {
-        std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-        let bar = if std::io::stderr().is_terminal() && !args.json {
-            ProgressBar::with_draw_target(Some(mine.len() as u64), ProgressDrawTarget::stderr())
-        } else {
-            ProgressBar::hidden()
-        };
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} instances, ETA {eta} {msg}")
-                .map_err(|e| e.to_string())?,
-        );
-        // What a user gets: the online solvers' re-runs through complex `t` and repair.
-        let opts = solvers::online::SolveOptions::default().tracker;
-        for &i in &mine {
-            if let Some(done) = read(&args.out, i)? {
-                check_provenance(&done, &data.name, args.seed, &args.out)?;
-                bar.inc(1);
-                continue;
-            }
+    let bar = if std::io::stderr().is_terminal() && !args.json && !args.summary_only {
+        ProgressBar::with_draw_target(Some(mine.len() as u64), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} instances, ETA {eta} {msg}")
+            .map_err(|e| e.to_string())?,
+    );
+    // What a user gets: the online solvers' re-runs through complex `t` and repair.
+    let opts = solvers::online::SolveOptions::default().tracker;
+    let mut done = Vec::new();
+    for &i in &mine {
+        if let Some(r) = read(&args.out, i)? {
+            check_provenance(&r, &data.name, args.seed, &args.out)?;
+            done.push(r);
+        } else if !args.summary_only {
             let r = run_instance(
                 &form,
                 system,
@@ -114,6 +111,8 @@ pub fn run(args: &Args) -> Result<(), String> {
             )
             .map_err(|e| e.to_string())?;
             let text = serde_json::to_string_pretty(&r).map_err(|e| e.to_string())?;
+            std::fs::create_dir_all(&args.out)
+                .map_err(|e| format!("{}: {e}", args.out.display()))?;
             solvers::colmap::write_atomic(&result_path(&args.out, i), &text)
                 .map_err(|e| e.to_string())?;
             bar.set_message(format!(
@@ -122,17 +121,11 @@ pub fn run(args: &Args) -> Result<(), String> {
                 r.paths,
                 if r.found { "found" } else { "MISSED" }
             ));
-            bar.inc(1);
-        }
-        bar.finish_and_clear();
-    }
-    let mut done = Vec::new();
-    for &i in &mine {
-        if let Some(r) = read(&args.out, i)? {
-            check_provenance(&r, &data.name, args.seed, &args.out)?;
             done.push(r);
         }
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     let s = summarize(&done);
     if args.json {
         println!("{}", serde_json::to_string(&s).map_err(|e| e.to_string())?);
