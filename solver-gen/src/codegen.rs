@@ -162,6 +162,9 @@ pub fn generate(form: &Formulation, name: &str, regenerate_cmd: &str) -> Result<
          \x20   }}\n\
          \x20   fn nparams(&self) -> usize {{\n\
          \x20       NPARAMS\n\
+         \x20   }}\n\
+         \x20   fn projective_groups(&self) -> Vec<Vec<usize>> {{\n\
+         \x20       GROUPS.iter().map(|g| g.clone().collect()).collect()\n\
          \x20   }}\n"
     )
     .expect("writing to a String cannot fail");
@@ -234,6 +237,12 @@ fn header(s: &mut String, form: &Formulation, name: &str, cmd: &str) {
     let kept: Vec<String> = form.kept().iter().map(|k| k.to_string()).collect();
     let quoted: Vec<String> = dropped.iter().map(|d| format!("\"{d}\"")).collect();
     let n = form.nvars();
+    // Each group is a run of consecutive unknowns (formulation.md §1 layout).
+    let groups: Vec<String> = form
+        .projective_groups()
+        .iter()
+        .map(|g| format!("{}..{}", g[0], g[g.len() - 1] + 1))
+        .collect();
     let dropped_text = if dropped.is_empty() {
         "none".to_string()
     } else {
@@ -269,7 +278,10 @@ fn header(s: &mut String, form: &Formulation, name: &str, cmd: &str) {
          /// Indices of the kept equations (formulation.md §1 order), one per row.\n\
          {kept_const}\
          /// The dropped equations in SM notation.\n\
-         {dropped_const}",
+         {dropped_const}\
+         /// The groups of unknowns a projective re-run homogenises (docs/homotopy.md §Projective\n\
+         /// re-runs): principal point, other intrinsics, depths.\n\
+         {groups_const}",
         prior = form.prior(),
         m = form.views(),
         pts = form.points(),
@@ -278,6 +290,7 @@ fn header(s: &mut String, form: &Formulation, name: &str, cmd: &str) {
         np = form.nparams(),
         kept_const = array_const("KEPT", "usize", &kept),
         dropped_const = array_const("DROPPED", "&str", &quoted),
+        groups_const = array_const("GROUPS", "std::ops::Range<usize>", &groups),
     )
     .expect("writing to a String cannot fail");
 }

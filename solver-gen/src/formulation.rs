@@ -308,6 +308,33 @@ impl Formulation {
     pub fn bindings(&self) -> &[Binding; NSYM] {
         &self.bindings
     }
+    /// The groups of unknowns homogenised in a projective re-run (docs/homotopy.md §Projective
+    /// re-runs): the unknown principal point `(u, v)`, the other unknown intrinsics `(F, G, S)`
+    /// and the depths, each group that has an unknown. Paths that fail in affine coordinates
+    /// have one of these blow up: ω (a focal length going to zero), or the depths of one view
+    /// together (measured on fguv0, docs/homotopy.md).
+    pub fn projective_groups(&self) -> Vec<Vec<usize>> {
+        let unknowns = |symbols: &[Symbol]| -> Vec<usize> {
+            let mut g: Vec<usize> = symbols
+                .iter()
+                .filter_map(|&s| match self.bindings[s as usize] {
+                    Binding::Unknown(j) => Some(j),
+                    _ => None,
+                })
+                .collect();
+            g.dedup();
+            g
+        };
+        let depths: Vec<usize> = (self.k..self.nvars()).collect();
+        [
+            unknowns(&[Symbol::U, Symbol::V]),
+            unknowns(&[Symbol::F, Symbol::G, Symbol::S]),
+            depths,
+        ]
+        .into_iter()
+        .filter(|g| !g.is_empty())
+        .collect()
+    }
     /// The six polynomials `ω_11, ω_12, ω_13, ω_22, ω_23, ω_33` in the intrinsic symbols.
     pub fn omega_polys(&self) -> &[Poly; 6] {
         &self.omega
@@ -611,6 +638,9 @@ impl solvers::homotopy::System for Formulation {
         out: &mut [num_complex::Complex64],
     ) {
         Formulation::evaluate_dp(self, x, p, dp, out);
+    }
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        Formulation::projective_groups(self)
     }
     fn evaluate_series(
         &self,

@@ -292,3 +292,17 @@ fn fguv0_relaxations_keep_the_solution_of_all_equations() {
         assert!(ok, "ffuv0: {r:?} after, {before:?} before");
     }
 }
+
+/// The projective groups partition the unknowns into runs of consecutive indices (what the
+/// code generator writes as ranges), one per kind of unknown present.
+#[test]
+fn projective_groups_partition_the_unknowns_into_runs() {
+    for form in all_formulations() {
+        let groups = form.projective_groups();
+        let flat: Vec<usize> = groups.iter().flatten().copied().collect();
+        assert_eq!(flat, (0..form.nvars()).collect::<Vec<_>>(), "{}", form.prior());
+        let intrinsic_groups = usize::from(form.prior().u || form.prior().v)
+            + usize::from(form.k() > usize::from(form.prior().u) + usize::from(form.prior().v));
+        assert_eq!(groups.len(), intrinsic_groups + 1, "{}", form.prior());
+    }
+}

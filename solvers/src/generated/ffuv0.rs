@@ -27,6 +27,9 @@ pub const NPARAMS: usize = 30;
 pub const KEPT: [usize; 17] = [0, 1, 2, 3, 4, 5, 6, 7, 10, 11, 12, 13, 14, 15, 16, 17, 18];
 /// The dropped equations in SM notation.
 pub const DROPPED: [&str; 3] = ["d12_35", "d12_45", "d13_45"];
+/// The groups of unknowns a projective re-run homogenises (docs/homotopy.md §Projective
+/// re-runs): principal point, other intrinsics, depths.
+pub const GROUPS: [std::ops::Range<usize>; 3] = [0..2, 2..3, 3..17];
 
 const ZERO: C64 = C64::new(0.0, 0.0);
 
@@ -40,6 +43,9 @@ impl System for DepthEquations {
     }
     fn nparams(&self) -> usize {
         NPARAMS
+    }
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        GROUPS.iter().map(|g| g.clone().collect()).collect()
     }
     fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
         let x = &x[..NVARS];

@@ -29,6 +29,9 @@ pub const KEPT: [usize; 18] = [
 ];
 /// The dropped equations in SM notation.
 pub const DROPPED: [&str; 2] = ["d12_45", "d13_45"];
+/// The groups of unknowns a projective re-run homogenises (docs/homotopy.md §Projective
+/// re-runs): principal point, other intrinsics, depths.
+pub const GROUPS: [std::ops::Range<usize>; 3] = [0..2, 2..4, 4..18];
 
 const ZERO: C64 = C64::new(0.0, 0.0);
 
@@ -42,6 +45,9 @@ impl System for DepthEquations {
     }
     fn nparams(&self) -> usize {
         NPARAMS
+    }
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        GROUPS.iter().map(|g| g.clone().collect()).collect()
     }
     fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
         let x = &x[..NVARS];

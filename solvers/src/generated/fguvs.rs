@@ -31,6 +31,9 @@ pub const KEPT: [usize; 22] = [
 pub const DROPPED: [&str; 8] = [
     "d12_26", "d12_36", "d12_45", "d12_46", "d12_56", "d13_34", "d13_45", "d13_56",
 ];
+/// The groups of unknowns a projective re-run homogenises (docs/homotopy.md §Projective
+/// re-runs): principal point, other intrinsics, depths.
+pub const GROUPS: [std::ops::Range<usize>; 3] = [0..2, 2..5, 5..22];
 
 const ZERO: C64 = C64::new(0.0, 0.0);
 
@@ -44,6 +47,9 @@ impl System for DepthEquations {
     }
     fn nparams(&self) -> usize {
         NPARAMS
+    }
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        GROUPS.iter().map(|g| g.clone().collect()).collect()
     }
     fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
         let x = &x[..NVARS];

@@ -44,6 +44,12 @@ pub trait System: Sync {
     fn evaluate_value_extended(&self, _x: &[C64], _p: &[C64], _f: &mut [C64]) -> bool {
         false
     }
+    /// Groups of unknowns, each homogenised with its own coordinate when a failed path is
+    /// re-run in multiprojective coordinates ([`Projective`], docs/homotopy.md §Projective
+    /// re-runs); the default, none, means no such re-run. Called once per failed path.
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        Vec::new()
+    }
 }
 
 mod endgame;
@@ -51,6 +57,7 @@ mod extended;
 mod linear;
 mod path;
 mod predictor;
+mod projective;
 mod series;
 #[cfg(test)]
 mod tests;
@@ -63,6 +70,7 @@ pub use endgame::{
 };
 pub use extended::{Cdd, Dd};
 pub use path::{ParameterPath, DETOUR};
+pub use projective::{Projective, ProjectiveError, DEGREE_SAMPLES, DEGREE_TOL};
 pub use series::{Ring, Series, SERIES_LEN};
 pub use tracker::{
     duplicates, repair_detours, track, track_all, track_with, PathResult, PathStatus, Precision,

@@ -479,3 +479,57 @@ fn roots_with_condition_1e12_are_resolved_with_extended_residuals() {
     let err = error_to(&r.x, &y1);
     assert!(err < 1e-14, "endpoint {err:.1e} from the root");
 }
+
+/// `F(x; p) = p·x − 1`, whose root `1/p` is infinite where `p = 0`; one projective group.
+struct Reciprocal;
+
+impl System for Reciprocal {
+    fn nvars(&self) -> usize {
+        1
+    }
+    fn nparams(&self) -> usize {
+        1
+    }
+    fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
+        f[0] = p[0] * x[0] - 1.0;
+        jac[0] = p[0];
+    }
+    fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
+        f[0] = p[0] * x[0] - 1.0;
+    }
+    fn evaluate_dp(&self, x: &[C64], _p: &[C64], dp: &[C64], out: &mut [C64]) {
+        out[0] = dp[0] * x[0];
+    }
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        vec![vec![0]]
+    }
+}
+
+/// `p(t) = 2.5·10⁻⁷ + 10⁻⁶·((t − ½)² − ¼) + 10⁻¹⁰i` (start and target alike, bent): the root
+/// `1/p` grows from `4·10⁶` to `10¹⁰` and back, past `AT_INFINITY_NORM` for `|t − ½| < 0.1`.
+/// In affine coordinates the path stops at infinity at every re-run; in projective coordinates
+/// `(y, z) ∝ (1, p)` it is an ordinary loop back to its start.
+#[test]
+fn a_path_through_infinity_is_tracked_in_projective_coordinates() {
+    let (gamma, delta) = (1e-6, c(0.0, 1e-10));
+    let end = delta + gamma / 4.0;
+    let path = ParameterPath::bent(vec![end], vec![end], vec![c(-gamma, 0.0)]);
+    let start = [C64::new(1.0, 0.0) / end];
+    let affine = TrackerOptions {
+        projective: false,
+        ..TrackerOptions::default()
+    };
+    let r = track(&Reciprocal, &start, &path, &affine).unwrap();
+    assert_eq!(r.status, PathStatus::AtInfinity, "{r:?}");
+    assert!(r.t < 0.5, "{r:?}");
+    let r = track(&Reciprocal, &start, &path, &TrackerOptions::default()).unwrap();
+    assert_eq!(r.status, PathStatus::Success, "{r:?}");
+    assert!(
+        (r.x[0] - start[0]).norm() <= 1e-12 * start[0].norm(),
+        "{r:?}"
+    );
+    assert!(
+        r.attempts > affine.retries + 1,
+        "the affine attempts count: {r:?}"
+    );
+}

@@ -17,6 +17,7 @@ use super::endgame;
 use super::linear::{abs1, lu_factor, lu_solve};
 use super::path::ParameterPath;
 use super::predictor::{pade, rk4, taylor, Homotopy};
+use super::projective::Projective;
 use super::workspace::Workspace;
 use super::{HomotopyError, System, C64};
 use rand::{Rng, SeedableRng};
@@ -168,6 +169,12 @@ pub struct TrackerOptions {
     pub detour: bool,
     /// Seed of the re-run bends (combined with the path index: deterministic).
     pub seed: u64,
+    /// Whether a path that still fails after its re-runs (or stops at infinity or singular
+    /// before `t = 1`) is tracked once more, with the same re-runs, in the multiprojective
+    /// coordinates of the system's [`projective_groups`](System::projective_groups)
+    /// ([`Projective`](super::Projective), docs/homotopy.md §Projective re-runs). Along the
+    /// same parameter path, so the endpoint is the one the affine path leads to.
+    pub projective: bool,
 }
 
 impl Default for TrackerOptions {
@@ -192,6 +199,7 @@ impl Default for TrackerOptions {
             rerun_bend: false,
             detour: false,
             seed: 0x5eed,
+            projective: true,
         }
     }
 }
@@ -481,7 +489,7 @@ fn attempt<S: System + ?Sized>(
 
 /// Tracks one start solution along `path` with a caller-provided workspace; `index`
 /// decorrelates the re-run bends of different paths. Allocates only the returned endpoint and,
-/// for a re-run, its bend.
+/// for a re-run, its bend (and, for a projective re-run, its system and workspace).
 pub fn track_with<S: System + ?Sized>(
     system: &S,
     ws: &mut Workspace,
@@ -491,6 +499,80 @@ pub fn track_with<S: System + ?Sized>(
     index: u64,
 ) -> Result<PathResult, HomotopyError> {
     check_sizes(system, ws, start, path)?;
+    let affine = track_affine(system, ws, start, path, opts, index)?;
+    if !opts.projective || !worth_rerunning(affine.status, affine.t) {
+        return Ok(affine);
+    }
+    track_projective(system, start, path, opts, index, affine)
+}
+
+/// Whether a path ending with `status` at `t` is re-run: a failure, a path at infinity (it
+/// may only pass near infinity), or a singular stop before `t = 1`.
+fn worth_rerunning(status: PathStatus, t: f64) -> bool {
+    status.is_failure() && status != PathStatus::InvalidStart
+        || status == PathStatus::AtInfinity
+        || status == PathStatus::Singular && t < 1.0
+}
+
+/// The re-run of a path that ended as `affine` in the multiprojective coordinates of the
+/// system's groups (docs/homotopy.md §Projective re-runs); `affine`, with the re-run's work
+/// added, when there are no groups or the re-run does no better. A successful endpoint beyond
+/// `at_infinity_norm` in affine coordinates is at infinity.
+fn track_projective<S: System + ?Sized>(
+    system: &S,
+    start: &[C64],
+    path: &ParameterPath,
+    opts: &TrackerOptions,
+    index: u64,
+    mut affine: PathResult,
+) -> Result<PathResult, HomotopyError> {
+    let groups = system.projective_groups();
+    let Some((proj, lifted)) = (!groups.is_empty())
+        .then(|| Projective::new(system, &groups, start).ok())
+        .flatten()
+        .and_then(|p| p.lift(start).ok().map(|y| (p, y)))
+    else {
+        return Ok(affine);
+    };
+    let mut pws = Workspace::new(&proj);
+    let r = track_affine(&proj, &mut pws, &lifted, path, opts, index)?;
+    let (steps, rejected, attempts) = (
+        affine.steps + r.steps,
+        affine.rejected + r.rejected,
+        affine.attempts + r.attempts,
+    );
+    if worth_rerunning(r.status, r.t) {
+        affine.steps = steps;
+        affine.rejected = rejected;
+        affine.attempts = attempts;
+        return Ok(affine);
+    }
+    let x = proj.project(&r.x);
+    let status = if r.status == PathStatus::Success && endgame::max_abs(&x) > opts.at_infinity_norm
+    {
+        PathStatus::AtInfinity
+    } else {
+        r.status
+    };
+    Ok(PathResult {
+        status,
+        x,
+        steps,
+        rejected,
+        attempts,
+        ..r
+    })
+}
+
+/// [`track_with`] in the system's own coordinates: the first attempt and its re-runs.
+fn track_affine<S: System + ?Sized>(
+    system: &S,
+    ws: &mut Workspace,
+    start: &[C64],
+    path: &ParameterPath,
+    opts: &TrackerOptions,
+    index: u64,
+) -> Result<PathResult, HomotopyError> {
     let mut counters = Counters::default();
     let mut bend: Option<Vec<C64>> = path.bend.clone();
     let mut run_opts = opts.clone();
@@ -513,10 +595,7 @@ pub fn track_with<S: System + ?Sized>(
             extendable,
             &mut counters,
         );
-        let retry = status.is_failure() && status != PathStatus::InvalidStart
-            || status == PathStatus::AtInfinity
-            || status == PathStatus::Singular && t < 1.0;
-        if !retry || attempts > opts.retries {
+        if !worth_rerunning(status, t) || attempts > opts.retries {
             let mut r = result(&hom, ws, status, t, &counters, attempts, opts);
             r.detour = side;
             return Ok(r);
