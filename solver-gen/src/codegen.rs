@@ -107,11 +107,7 @@ pub fn custom_regenerate_cmd(prior: &str, dropped: &[&str], name: &str) -> Strin
 /// `pub mod <name>;` in `dir/mod.rs` if it is not declared yet, in sorted position (as
 /// `rustfmt` orders module declarations).
 pub fn write_module(dir: &Path, name: &str, source: &str) -> std::io::Result<()> {
-    let atomic = |path: &Path, text: &str| {
-        let tmp = path.with_extension("rs.tmp");
-        std::fs::write(&tmp, text)?;
-        std::fs::rename(&tmp, path)
-    };
+    let atomic = solvers::atomic::write_io;
     atomic(&dir.join(format!("{name}.rs")), source)?;
     let mod_rs = dir.join("mod.rs");
     let current = std::fs::read_to_string(&mod_rs)?;

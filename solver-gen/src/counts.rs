@@ -281,9 +281,7 @@ fn write_atomically(path: &Path, text: &str) -> Result<(), CountsError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(err)?;
     }
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    std::fs::write(&tmp, text).map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+    solvers::atomic::write_io(path, text).map_err(err)
 }
 
 /// CPU seconds used by this process so far (all threads).

@@ -11,6 +11,11 @@ pub enum Error {
         path: String,
         source: std::io::Error,
     },
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("{origin}: the file is empty")]
     Empty { origin: String },
     #[error("{origin}: not UTF-8 text (invalid byte at offset {offset})")]

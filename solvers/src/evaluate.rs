@@ -35,7 +35,6 @@ mod tests;
 
 use crate::camera::Intrinsics as Camera;
 use crate::cameras::{intrinsics_of, Candidate, Track};
-use crate::colmap::write_atomic;
 use crate::error::Error;
 use crate::metrics;
 use crate::pose::Pose;
@@ -507,7 +506,7 @@ pub fn write_report(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, Error> {
         .into_iter()
         .map(|(name, text)| {
             let path = dir.join(name);
-            write_atomic(&path, &text)?;
+            crate::atomic::write(&path, &text)?;
             Ok(path)
         })
         .collect()

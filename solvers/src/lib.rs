@@ -15,6 +15,7 @@
 //! [`ffuv0`], [`fguv0`], [`fguvs`] (`solve`, `solve_with`, `solver`); [`calibrate()`] runs the
 //! pipeline with the solver named in [`Options`].
 
+pub mod atomic;
 pub mod calibrate;
 pub mod camera;
 pub mod cameras;

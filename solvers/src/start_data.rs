@@ -118,9 +118,7 @@ impl StartData {
 
     /// Writes the RON file atomically (temporary file, then rename).
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        let tmp = path.with_extension("ron.tmp");
-        std::fs::write(&tmp, self.to_ron())?;
-        std::fs::rename(tmp, path)
+        crate::atomic::write_io(path, &self.to_ron())
     }
 
     /// The start parameters as complex numbers.

@@ -113,8 +113,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             let text = serde_json::to_string_pretty(&r).map_err(|e| e.to_string())?;
             std::fs::create_dir_all(&args.out)
                 .map_err(|e| format!("{}: {e}", args.out.display()))?;
-            solvers::colmap::write_atomic(&result_path(&args.out, i), &text)
-                .map_err(|e| e.to_string())?;
+            solvers::atomic::write(&result_path(&args.out, i), &text).map_err(|e| e.to_string())?;
             bar.set_message(format!(
                 "(last: {} failed of {}, truth {})",
                 r.failures,

@@ -300,7 +300,12 @@ fn projective_groups_partition_the_unknowns_into_runs() {
     for form in all_formulations() {
         let groups = form.projective_groups();
         let flat: Vec<usize> = groups.iter().flatten().copied().collect();
-        assert_eq!(flat, (0..form.nvars()).collect::<Vec<_>>(), "{}", form.prior());
+        assert_eq!(
+            flat,
+            (0..form.nvars()).collect::<Vec<_>>(),
+            "{}",
+            form.prior()
+        );
         let intrinsic_groups = usize::from(form.prior().u || form.prior().v)
             + usize::from(form.k() > usize::from(form.prior().u) + usize::from(form.prior().v));
         assert_eq!(groups.len(), intrinsic_groups + 1, "{}", form.prior());

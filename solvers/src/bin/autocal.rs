@@ -309,7 +309,7 @@ fn calibrate(a: &CalibrateArgs) -> Result<(), Error> {
         })?;
         let (text, remark) =
             colmap::updated_cameras_txt(&original, &cameras_txt.display().to_string(), id, &cal)?;
-        colmap::write_atomic(out, &text)?;
+        solvers::atomic::write(out, &text)?;
         if let Some(r) = remark {
             eprintln!("autocal: {r}");
         }

@@ -229,7 +229,7 @@ fn writes_an_updated_cameras_txt_atomically() {
     let (text, remark) =
         updated_cameras_txt(&original, "cameras.txt", 1, &calibration("fguv0", 0.0)).unwrap();
     assert_eq!(remark, None);
-    write_atomic(&path, &text).unwrap();
+    crate::atomic::write(&path, &text).unwrap();
     let written = std::fs::read_to_string(&path).unwrap();
     let expected = CAMERAS.replace(
         "1 SIMPLE_RADIAL 640 480 768 320 240 0.01",
