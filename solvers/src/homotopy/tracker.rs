@@ -66,8 +66,12 @@ pub const RK4_TARGET_CAP: f64 = 1e-4;
 /// The target before the first `ω̂` of a path is known (with `newton_theta > 0`): session 3's
 /// fixed, safe target.
 pub const FIRST_TARGET: f64 = 1e-4;
-/// Steps per path attempt before [`PathStatus::MaxSteps`]: a regular path needs tens of
-/// steps; divergent or singular ones approaching `t = 1` geometrically need a few hundred.
+/// Steps (accepted and rejected) before [`PathStatus::MaxSteps`]: a regular path needs tens of
+/// steps; divergent or singular ones approaching `t = 1` geometrically need a few hundred. The
+/// count runs over all the affine attempts of a path, and each re-run doubles the limit
+/// (`endgame::careful`), so re-run `k` may take `2^k·MAX_STEPS` minus what the earlier attempts
+/// used (with the defaults: 2000, then up to 4000 − used, then 8000 − used); a projective
+/// re-run starts counting afresh.
 pub const MAX_STEPS: usize = 2000;
 /// A Newton correction that fails to contract after one of at most this (relative) size is a
 /// *stall*: from `1e-5` quadratic convergence would give `~ω·1e-10`, so a larger next correction
