@@ -12,7 +12,7 @@ use crate::calibrate::Calibration;
 use crate::error::Error;
 use crate::io::Tracks;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A line of `cameras.txt`.
 #[derive(Clone, Debug, PartialEq)]
