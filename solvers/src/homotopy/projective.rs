@@ -45,6 +45,8 @@ pub enum ProjectiveError {
     },
     #[error("the start point lies on the chart's hyperplane at infinity of group {0}")]
     Chart(usize),
+    #[error("a point of {found} unknowns for a system of {expected}")]
+    Dimension { found: usize, expected: usize },
 }
 
 /// `F` in multiprojective coordinates: unknowns `(y, z)` (`n + g` of them, `z` last),
@@ -101,6 +103,12 @@ impl<'a, S: System + ?Sized> Projective<'a, S> {
     /// ([`DEGREE_SAMPLES`]).
     pub fn new(sys: &'a S, groups: &[Vec<usize>], at: &[C64]) -> Result<Self, ProjectiveError> {
         let n = sys.nvars();
+        if at.len() != n {
+            return Err(ProjectiveError::Dimension {
+                found: at.len(),
+                expected: n,
+            });
+        }
         let mut group_of = vec![None; n];
         for (k, g) in groups.iter().enumerate() {
             for &j in g {
@@ -135,6 +143,12 @@ impl<'a, S: System + ?Sized> Projective<'a, S> {
     /// The point `(y, z)` of the affine point `x` on the charts.
     pub fn lift(&self, x: &[C64]) -> Result<Vec<C64>, ProjectiveError> {
         let n = x.len();
+        if n != self.group_of.len() {
+            return Err(ProjectiveError::Dimension {
+                found: n,
+                expected: self.group_of.len(),
+            });
+        }
         let mut y: Vec<C64> = x
             .iter()
             .copied()
@@ -160,7 +174,7 @@ impl<'a, S: System + ?Sized> Projective<'a, S> {
         x
     }
 
-    /// The homogenising coordinates `|z_k|` of `(y, z)`: how close to infinity each group is.
+    /// The homogenising coordinates `z_k` of `(y, z)`: how close to infinity each group is.
     pub fn z<'y>(&self, y: &'y [C64]) -> &'y [C64] {
         &y[self.group_of.len()..]
     }
@@ -587,11 +601,22 @@ mod tests {
     }
 
     #[test]
-    fn overlapping_groups_are_an_error() {
+    fn overlapping_groups_and_short_points_are_errors() {
         let at = vec![C64::default(); NVARS];
         let err = Projective::new(&DepthEquations, &[vec![0, 1], vec![1, 2]], &at).unwrap_err();
         assert_eq!(err, ProjectiveError::Group(1));
         let err = Projective::new(&DepthEquations, &[vec![NVARS]], &at).unwrap_err();
         assert_eq!(err, ProjectiveError::Group(NVARS));
+        let err = Projective::new(&DepthEquations, &groups(), &at[1..]).unwrap_err();
+        assert!(matches!(err, ProjectiveError::Dimension { .. }), "{err}");
+        let proj = Projective::new(&DepthEquations, &groups(), &at).unwrap();
+        let err = proj.lift(&at[1..]).unwrap_err();
+        assert_eq!(
+            err,
+            ProjectiveError::Dimension {
+                found: NVARS - 1,
+                expected: NVARS
+            }
+        );
     }
 }
