@@ -531,24 +531,21 @@ fn track_projective<S: System + ?Sized>(
     mut affine: PathResult,
 ) -> Result<PathResult, HomotopyError> {
     let groups = system.projective_groups();
-    let Some((proj, lifted)) = (!groups.is_empty())
-        .then(|| Projective::new(system, &groups, start).ok())
-        .flatten()
-        .and_then(|p| p.lift(start).ok().map(|y| (p, y)))
-    else {
+    if groups.is_empty() {
+        return Ok(affine);
+    }
+    let Ok(proj) = Projective::new(system, &groups, start) else {
+        return Ok(affine);
+    };
+    let Ok(lifted) = proj.lift(start) else {
         return Ok(affine);
     };
     let mut pws = Workspace::new(&proj);
     let r = track_affine(&proj, &mut pws, &lifted, path, opts, index)?;
-    let (steps, rejected, attempts) = (
-        affine.steps + r.steps,
-        affine.rejected + r.rejected,
-        affine.attempts + r.attempts,
-    );
+    affine.steps += r.steps;
+    affine.rejected += r.rejected;
+    affine.attempts += r.attempts;
     if worth_rerunning(r.status, r.t) {
-        affine.steps = steps;
-        affine.rejected = rejected;
-        affine.attempts = attempts;
         return Ok(affine);
     }
     let x = proj.project(&r.x);
@@ -561,9 +558,9 @@ fn track_projective<S: System + ?Sized>(
     Ok(PathResult {
         status,
         x,
-        steps,
-        rejected,
-        attempts,
+        steps: affine.steps,
+        rejected: affine.rejected,
+        attempts: affine.attempts,
         ..r
     })
 }
