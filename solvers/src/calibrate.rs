@@ -7,7 +7,7 @@ use crate::cameras::Candidate;
 use crate::error::Error;
 use crate::io::Tracks;
 use crate::online::{minimal_solver, sample_size};
-use crate::ransac::{estimate, MinimalSolver, RansacOptions};
+use crate::ransac::{estimate, estimate_from, MinimalSolver, RansacOptions};
 use serde::{Deserialize, Serialize};
 
 /// Warn when fewer than this fraction of the tracks are inliers: the estimate then rests on a
@@ -24,7 +24,15 @@ pub struct Options {
     /// Solver name for [`calibrate`] (`ffuv0`, `fguv0`, `fguvs`); [`calibrate_with`] ignores it.
     pub solver: String,
     pub ransac: RansacOptions,
+    /// A cheap solver whose robust estimate gives the first model of a solver with anchored
+    /// samples (docs/calibrate.md §Anchored samples), or `None`: the first model then comes
+    /// from full solves. Skipped for fewer tracks than its sample, for solvers without
+    /// anchored samples, and when it finds no model.
+    pub bootstrap: Option<String>,
 }
+
+/// The default [`Options::bootstrap`]: the Kruppa-8 baseline (18 paths per sample).
+pub const DEFAULT_BOOTSTRAP: &str = "kruppa8";
 
 impl Default for Options {
     /// The fguv0 solver (zero skew, the common case for digital cameras) and the default RANSAC.
@@ -32,6 +40,7 @@ impl Default for Options {
         Options {
             solver: "fguv0".to_string(),
             ransac: RansacOptions::default(),
+            bootstrap: Some(DEFAULT_BOOTSTRAP.to_string()),
         }
     }
 }
@@ -100,6 +109,12 @@ pub struct Calibration {
     pub degenerate: bool,
     /// RANSAC samples drawn.
     pub samples: usize,
+    /// Of those, the anchored ones (one path from the best model).
+    #[serde(default)]
+    pub anchored_samples: usize,
+    /// The solver that gave the first model, if a bootstrap did.
+    #[serde(default)]
+    pub bootstrap: Option<String>,
     /// RANSAC seed.
     pub seed: u64,
     /// One-line warnings for people.
@@ -127,6 +142,26 @@ impl Calibration {
     }
 }
 
+/// The first model of `solver` from the robust estimate of [`Options::bootstrap`] (with the
+/// same RANSAC options), with the bootstrap's name; `None` where the bootstrap does not apply
+/// or finds no model. Only an unknown bootstrap name is an error.
+fn bootstrap(
+    tracks: &Tracks,
+    solver: &dyn MinimalSolver,
+    opts: &Options,
+) -> Result<Option<(String, Candidate)>, Error> {
+    let Some(name) = opts.bootstrap.as_deref() else {
+        return Ok(None);
+    };
+    let cheap = crate::registry::solver(name)?;
+    if !(opts.ransac.anchored && solver.anchored()) || tracks.tracks.len() < cheap.sample_size() {
+        return Ok(None);
+    }
+    Ok(estimate(&tracks.tracks, cheap.as_ref(), &opts.ransac)
+        .ok()
+        .map(|e| (name.to_string(), e.refinement.cameras)))
+}
+
 /// Calibrates from `tracks` with `solver`: robust estimation, refinement, covariance and the
 /// degeneracy test.
 pub fn calibrate_with(
@@ -135,7 +170,13 @@ pub fn calibrate_with(
     opts: &Options,
 ) -> Result<Calibration, Error> {
     tracks.require(solver.sample_size(), solver.name())?;
-    let est = estimate(&tracks.tracks, solver, &opts.ransac)?;
+    let first = bootstrap(tracks, solver, opts)?;
+    let est = estimate_from(
+        &tracks.tracks,
+        solver,
+        first.as_ref().map(|(_, c)| c),
+        &opts.ransac,
+    )?;
     let r = &est.refinement;
     let n = tracks.tracks.len();
     let [f, g, u, v, s] = r.intrinsics;
@@ -200,6 +241,8 @@ pub fn calibrate_with(
         parallax_px: r.degeneracy.parallax_px,
         degenerate: r.degeneracy.degenerate,
         samples: est.samples,
+        anchored_samples: est.anchored_samples,
+        bootstrap: first.map(|(name, _)| name),
         seed: opts.ransac.seed,
         warnings,
     })

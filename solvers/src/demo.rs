@@ -20,12 +20,11 @@ pub const OUTLIERS: usize = 50;
 pub const SEED: u64 = 2024;
 /// The solver whose prior the scene satisfies.
 pub const SOLVER: &str = "fguv0";
-/// The minimal solver `autocal demo` runs by default. The depth solvers need their generated
-/// start data and, with today's tracker, seconds per minimal solve (docs/solvers.md), far too
-/// slow for a RANSAC demo under 10 s; the Kruppa-8 baseline (18 paths per solve) initialises
-/// the same robust pipeline in about two seconds. `autocal demo --solver fguv0` runs the depth
-/// solver instead.
-pub const DEFAULT_SOLVER: &str = "kruppa8";
+/// The minimal solver `autocal demo` runs by default: the depth solver of the scene's prior.
+/// A full fguv0 solve takes ~20 s on 2 cores, but the robust estimation solves only anchored
+/// samples (one path each) once the Kruppa-8 bootstrap has given a first model
+/// (docs/calibrate.md §Anchored samples), so the demo takes about a second.
+pub const DEFAULT_SOLVER: &str = SOLVER;
 
 /// The demo data and their ground truth.
 #[derive(Clone, Debug)]

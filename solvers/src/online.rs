@@ -34,6 +34,8 @@ use nalgebra::{Matrix3, Point2};
 use std::borrow::Cow;
 use std::sync::Arc;
 
+mod anchor;
+
 mod embedded {
     include!(concat!(env!("OUT_DIR"), "/start_data.rs"));
 
@@ -138,7 +140,7 @@ impl StatusCounts {
 }
 
 /// Solutions and path statistics of one solve.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct SolveReport<const N: usize> {
     pub solutions: Vec<Solution<N>>,
     /// Paths tracked (= start solutions).
@@ -395,19 +397,7 @@ impl<S: System, const N: usize> Solver<S, N> {
         pixels: &[[[f64; 2]; N]; 3],
         opts: &SolveOptions,
     ) -> Result<SolveReport<N>, SolveError> {
-        for (view, row) in pixels.iter().enumerate() {
-            if let Some(point) = row
-                .iter()
-                .position(|p| !(p[0].is_finite() && p[1].is_finite()))
-            {
-                return Err(SolveError::NonFinite { view, point });
-            }
-        }
-        let frame = match opts.frame {
-            Some(frame) => frame,
-            None => ImageFrame::from_points(pixels.iter().flatten())?,
-        };
-        let norm = Normalisation::new(&KnownIntrinsics::default(), &frame)?;
+        let norm = conditioning(pixels, opts)?;
         let path = ParameterPath::segment(self.start.parameters.clone(), target(&norm, pixels));
         let mut ends = if opts.parallel {
             track_all(&self.system, &self.start.solutions, &path, &opts.tracker)?
@@ -429,7 +419,18 @@ impl<S: System, const N: usize> Solver<S, N> {
                 &mut ends,
             )?;
         }
-        let dup = duplicates(&ends);
+        Ok(self.report(&ends, &norm, pixels))
+    }
+
+    /// The report of the endpoints `ends` of a solve of `pixels` conditioned by `norm`:
+    /// duplicates dropped, statuses counted, the real physical endpoints made solutions.
+    fn report(
+        &self,
+        ends: &[PathResult],
+        norm: &Normalisation,
+        pixels: &[[[f64; 2]; N]; 3],
+    ) -> SolveReport<N> {
+        let dup = duplicates(ends);
         let mut report = SolveReport {
             solutions: Vec::new(),
             paths: ends.len(),
@@ -449,13 +450,13 @@ impl<S: System, const N: usize> Solver<S, N> {
             report.statuses.add(end.status);
             if let Some(x) = end.is_success().then(|| real_part(end)).flatten() {
                 report.real += 1;
-                if let Some(s) = self.physical(&x, &norm, pixels) {
+                if let Some(s) = self.physical(&x, norm, pixels) {
                     report.solutions.push(s);
                 }
             }
         }
         report.paths_succeeded = report.statuses.success;
-        Ok(report)
+        report
     }
 
     /// The solution of the real endpoint `x` in pixels, if it is a real camera with positive
@@ -484,6 +485,27 @@ impl<S: System, const N: usize> Solver<S, N> {
             residual,
         })
     }
+}
+
+/// The conditioning of a solve of `pixels` (`opts.frame`, or the points' bounding box); an
+/// error for a coordinate that is not finite.
+fn conditioning<const N: usize>(
+    pixels: &[[[f64; 2]; N]; 3],
+    opts: &SolveOptions,
+) -> Result<Normalisation, SolveError> {
+    for (view, row) in pixels.iter().enumerate() {
+        if let Some(point) = row
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(SolveError::NonFinite { view, point });
+        }
+    }
+    let frame = match opts.frame {
+        Some(frame) => frame,
+        None => ImageFrame::from_points(pixels.iter().flatten())?,
+    };
+    Ok(Normalisation::new(&KnownIntrinsics::default(), &frame)?)
 }
 
 /// `p₁`: the conditioned points, view-major, the `N` `x` coordinates then the `N` `y`
@@ -518,6 +540,12 @@ fn omega_unknowns(prior: Prior, x: &[f64]) -> [f64; 5] {
         Prior::Fguv0 => [x[0], x[1], x[2], x[3], 0.0],
         Prior::Fguvs => [x[0], x[1], x[2], x[3], x[4]],
     }
+}
+
+/// The leading unknowns of a solution from `(u, v, w_f, w_g, σ)` on the prior's variety: the
+/// inverse of [`omega_unknowns`].
+fn omega_unknowns_of(prior: Prior, w: &[f64; 5]) -> Vec<f64> {
+    w[..prior.free()].to_vec()
 }
 
 /// The depths `λ_ip` from the depth unknowns `λ_12..λ_1N, λ_21..λ_2N, λ_31..λ_3N`, with
@@ -559,6 +587,29 @@ impl<S: System + Clone, const N: usize> MinimalSolver for Solver<S, N> {
         self.solve_pixels(&pixels, &opts)
             .map(|r| r.solutions.iter().map(Solution::candidate).collect())
             .unwrap_or_default()
+    }
+
+    fn anchored(&self) -> bool {
+        true
+    }
+
+    /// The candidate that continues `model` (one path, [`Solver::solve_near`]); none for a
+    /// sample of the wrong size or one the solver cannot condition.
+    fn solve_near(&self, sample: &[Track], model: &Candidate) -> Option<Vec<Candidate>> {
+        if sample.len() != N {
+            return Some(Vec::new());
+        }
+        let pixels: [[[f64; 2]; N]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|p| sample[p][i]));
+        let opts = SolveOptions {
+            frame: self.frame,
+            ..SolveOptions::default()
+        };
+        Some(
+            self.solve_pixels_near(&pixels, model, &opts)
+                .map(|r| r.solutions.iter().map(Solution::candidate).collect())
+                .unwrap_or_default(),
+        )
     }
 }
 

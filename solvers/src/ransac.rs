@@ -45,6 +45,16 @@ pub trait MinimalSolver: Sync {
     fn prior(&self) -> Prior;
     /// All real candidate cameras consistent with the sample (possibly none).
     fn solve(&self, sample: &[Track]) -> Vec<Candidate>;
+    /// The candidates of the sample that continue `model` (an *anchored* solve: far cheaper
+    /// than [`Self::solve`], and only as good as the model; docs/solvers.md §Anchored solves),
+    /// or `None` for a solver without such a mode.
+    fn solve_near(&self, _sample: &[Track], _model: &Candidate) -> Option<Vec<Candidate>> {
+        None
+    }
+    /// Whether [`Self::solve_near`] is implemented.
+    fn anchored(&self) -> bool {
+        false
+    }
 }
 
 /// Parameters of [`estimate`].
@@ -63,6 +73,17 @@ pub struct RansacOptions {
     pub batch: usize,
     /// Maximum rounds of local optimisation per improvement.
     pub lo_steps: usize,
+    /// Once a model with at least [`Self::anchor_inlier_ratio`] of the tracks as inliers
+    /// exists, solve each sample by [`MinimalSolver::solve_near`] from the best model (one path
+    /// instead of all, for the homotopy solvers) where the solver has that mode; samples before
+    /// such a model, and every sample of a solver without the mode, are solved in full
+    /// (docs/calibrate.md §Anchored samples).
+    pub anchored: bool,
+    /// The inlier ratio from which a model anchors samples: anchored samples only explore
+    /// near the model, so a model resting on a minority of the data (a contaminated sample, a
+    /// poor bootstrap) must not stop the full solves. Default `calibrate::LOW_INLIER_RATIO`
+    /// (one half), the ratio below which a calibration is reported as untrustworthy.
+    pub anchor_inlier_ratio: f64,
 }
 
 impl Default for RansacOptions {
@@ -75,6 +96,8 @@ impl Default for RansacOptions {
             max_samples: 1000,
             batch: 8,
             lo_steps: 4,
+            anchored: true,
+            anchor_inlier_ratio: crate::calibrate::LOW_INLIER_RATIO,
         }
     }
 }
@@ -87,6 +110,9 @@ impl RansacOptions {
         }
         if !(self.confidence > 0.0 && self.confidence < 1.0) {
             return bad("confidence must lie strictly between 0 and 1");
+        }
+        if !(0.0..=1.0).contains(&self.anchor_inlier_ratio) {
+            return bad("anchor_inlier_ratio must lie between 0 and 1");
         }
         if self.max_samples == 0 || self.batch == 0 {
             return bad("max_samples and batch must be positive");
@@ -109,6 +135,8 @@ pub struct Estimate {
     pub inliers: Vec<usize>,
     /// Minimal samples drawn.
     pub samples: usize,
+    /// Of those, the samples solved by [`MinimalSolver::solve_near`].
+    pub anchored_samples: usize,
 }
 
 /// MSAC score of `cams` (lower is better); `None` if `K` is singular.
@@ -192,6 +220,18 @@ pub fn estimate(
     solver: &dyn MinimalSolver,
     opts: &RansacOptions,
 ) -> Result<Estimate, Error> {
+    estimate_from(tracks, solver, None, opts)
+}
+
+/// [`estimate`] starting from the model `initial` (e.g. the estimate of a cheaper solver),
+/// which is scored and locally optimised under the solver's prior before the first sample:
+/// with [`RansacOptions::anchored`], every sample is then an anchored solve.
+pub fn estimate_from(
+    tracks: &[Track],
+    solver: &dyn MinimalSolver,
+    initial: Option<&Candidate>,
+    opts: &RansacOptions,
+) -> Result<Estimate, Error> {
     opts.check()?;
     let s = solver.sample_size();
     let n = tracks.len();
@@ -204,29 +244,46 @@ pub fn estimate(
     let tau2 = opts.threshold2();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let mut best: Option<(f64, Candidate)> = None;
-    let mut drawn = 0;
     let mut required = opts.max_samples;
+    let mut best_ratio = 0.0;
+    if let Some(start) = initial.and_then(|c| score(c, tracks, tau2).map(|sc| (sc, c.clone()))) {
+        let improved = local_optimisation(tracks, prior, start, tau2, opts.lo_steps);
+        best_ratio = inliers(&improved.1, tracks, tau2).len() as f64 / n as f64;
+        required = required_samples(best_ratio, s, opts.confidence);
+        best = Some(improved);
+    }
+    let (mut drawn, mut anchored) = (0, 0);
     while drawn < required.max(opts.min_samples).min(opts.max_samples) {
         let round = opts.batch.min(opts.max_samples - drawn);
         let samples: Vec<Vec<usize>> = (0..round)
             .map(|_| sample(&mut rng, n, s).into_vec())
             .collect();
         drawn += round;
-        let results: Vec<Option<(f64, Candidate)>> = samples
+        let model = best
+            .as_ref()
+            .filter(|_| opts.anchored && best_ratio >= opts.anchor_inlier_ratio)
+            .map(|b| &b.1);
+        let results: Vec<(bool, Option<(f64, Candidate)>)> = samples
             .par_iter()
             .map(|idx| {
-                solver
-                    .solve(&subset(tracks, idx))
+                let sample = subset(tracks, idx);
+                let near = model.and_then(|m| solver.solve_near(&sample, m));
+                let was_anchored = near.is_some();
+                let best_of_sample = near
+                    .unwrap_or_else(|| solver.solve(&sample))
                     .into_iter()
                     .filter(Candidate::is_plausible)
                     .filter_map(|c| score(&c, tracks, tau2).map(|sc| (sc, c)))
-                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                (was_anchored, best_of_sample)
             })
             .collect();
-        let round_best = results
-            .into_iter()
-            .flatten()
-            .reduce(|a, b| if b.0 < a.0 { b } else { a });
+        anchored += results.iter().filter(|r| r.0).count();
+        let round_best =
+            results
+                .into_iter()
+                .filter_map(|r| r.1)
+                .reduce(|a, b| if b.0 < a.0 { b } else { a });
         if let Some(candidate) = round_best {
             let better = match &best {
                 None => true,
@@ -234,8 +291,8 @@ pub fn estimate(
             };
             if better {
                 let improved = local_optimisation(tracks, prior, candidate, tau2, opts.lo_steps);
-                let w = inliers(&improved.1, tracks, tau2).len() as f64 / n as f64;
-                required = required_samples(w, s, opts.confidence);
+                best_ratio = inliers(&improved.1, tracks, tau2).len() as f64 / n as f64;
+                required = required_samples(best_ratio, s, opts.confidence);
                 best = Some(improved);
             }
         }
@@ -271,6 +328,7 @@ pub fn estimate(
         refinement,
         inliers: idx,
         samples: drawn,
+        anchored_samples: anchored,
     })
 }
 

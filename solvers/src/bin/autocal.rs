@@ -83,6 +83,11 @@ struct CalibrateArgs {
     /// homotopy solver costs seconds per sample, docs/calibrate.md).
     #[arg(long, default_value_t = solvers::RansacOptions::default().max_samples)]
     max_samples: usize,
+    /// The solver of the first model, after which the depth solver's samples are anchored
+    /// (one path each, docs/calibrate.md §Anchored samples); `none`: the depth solver's own
+    /// full solves until the first model.
+    #[arg(long, default_value = solvers::calibrate::DEFAULT_BOOTSTRAP)]
+    bootstrap: String,
     /// A COLMAP text model directory (cameras.txt, images.txt, points3D.txt).
     #[arg(long)]
     colmap: Option<PathBuf>,
@@ -102,6 +107,9 @@ struct DemoArgs {
     /// The minimal solver of the robust estimation (any registered name).
     #[arg(long, default_value = demo::DEFAULT_SOLVER)]
     solver: String,
+    /// As for `calibrate`.
+    #[arg(long, default_value = solvers::calibrate::DEFAULT_BOOTSTRAP)]
+    bootstrap: String,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -240,6 +248,16 @@ impl MinimalSolver for Progress<'_> {
         self.bar.inc(1);
         out
     }
+    fn solve_near(&self, sample: &[Track], model: &Candidate) -> Option<Vec<Candidate>> {
+        let out = self.inner.solve_near(sample, model);
+        if out.is_some() {
+            self.bar.inc(1);
+        }
+        out
+    }
+    fn anchored(&self) -> bool {
+        self.inner.anchored()
+    }
 }
 
 /// The pipeline with a spinner on stderr (counting minimal samples) when stderr is a terminal
@@ -278,6 +296,7 @@ fn calibrate(a: &CalibrateArgs) -> Result<(), Error> {
     opts.ransac.seed = a.seed;
     opts.ransac.noise_px = a.noise;
     opts.ransac.max_samples = a.max_samples;
+    opts.bootstrap = bootstrap_name(&a.bootstrap)?;
     let (tracks, camera) = match (&a.input, &a.colmap) {
         (Some(path), _) => (Tracks::load(path)?, None),
         (None, Some(dir)) => {
@@ -317,10 +336,20 @@ fn calibrate(a: &CalibrateArgs) -> Result<(), Error> {
     Ok(())
 }
 
+/// `--bootstrap`: `none`, or a registered solver name (checked before any work).
+fn bootstrap_name(name: &str) -> Result<Option<String>, Error> {
+    if name == "none" {
+        return Ok(None);
+    }
+    solvers::registry::solver(name)?;
+    Ok(Some(name.to_string()))
+}
+
 fn run_demo(a: &DemoArgs) -> Result<(), Error> {
     let d = demo::demo()?;
     let opts = Options {
         solver: a.solver.clone(),
+        bootstrap: bootstrap_name(&a.bootstrap)?,
         ..Options::default()
     };
     let start = Instant::now();
@@ -339,11 +368,14 @@ fn run_demo(a: &DemoArgs) -> Result<(), Error> {
         return Ok(());
     }
     println!(
-        "demo: {} tracks (σ = {} px, {} outliers), 640 × 480, solver {}; {:.2} s",
+        "demo: {} tracks (σ = {} px, {} outliers), 640 × 480, solver {} (first model: {}, {} of {} samples anchored); {:.2} s",
         demo::TRACKS,
         demo::NOISE_PX,
         demo::OUTLIERS,
         a.solver,
+        cal.bootstrap.as_deref().unwrap_or("its own full solves"),
+        cal.anchored_samples,
+        cal.samples,
         seconds
     );
     println!("{}", cli::summary(&cal));

@@ -206,6 +206,8 @@ fn calibration(prior: &str, s: f64) -> Calibration {
         parallax_px: 100.0,
         degenerate: false,
         samples: 1,
+        anchored_samples: 0,
+        bootstrap: None,
         seed: 0,
         warnings: vec![],
     }

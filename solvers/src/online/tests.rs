@@ -536,3 +536,147 @@ fn from_start_data_tracks_the_given_start() {
     let k = report.solutions[0].k;
     assert!((k - a.k).norm() < 1e-8 * a.k.norm(), "{k} vs {}", a.k);
 }
+
+/// The cameras of a scene, perturbed: focal lengths scaled by `1 + ε·a`, the principal point
+/// moved by `ε·b·330` px, rotations turned by `ε·c` rad about random axes and centres moved by
+/// `ε·d` (world units), with `a, b, c, d` uniform in `[-1, 1]` per entry.
+fn perturbed<const N: usize, R: rand::Rng>(sc: &Scene<N>, eps: f64, rng: &mut R) -> Candidate {
+    use nalgebra::{Rotation3, Vector3};
+    let mut u = |scale: f64| eps * scale * rng.gen_range(-1.0..1.0);
+    let [f, g, cu, cv, s] = crate::cameras::intrinsics_of(&sc.k);
+    let k = crate::cameras::k_of(&[
+        f * (1.0 + u(1.0)),
+        g * (1.0 + u(1.0)),
+        cu + u(330.0),
+        cv + u(330.0),
+        s,
+    ]);
+    let mut r = sc.poses.map(|p| p.r);
+    let mut c = sc.poses.map(|p| p.c);
+    for i in 1..3 {
+        r[i] = Rotation3::new(Vector3::new(u(1.0), u(1.0), u(1.0))).matrix() * r[i];
+        c[i] += Vector3::new(u(1.0), u(1.0), u(1.0));
+    }
+    Candidate { k, r, c }
+}
+
+#[test]
+#[ignore = "diagnostic: the basin of anchored solves"]
+fn anchored_basin() {
+    let solver = crate::fguv0::solver().unwrap();
+    for eps in [0.0, 0.01, 0.03, 0.1, 0.2, 0.3] {
+        for sigma in [0.0, 1.0] {
+            let mut rng = ChaCha8Rng::seed_from_u64(21);
+            let (mut found, mut any, mut steps) = (0, 0, 0);
+            let n = 100;
+            for _ in 0..n {
+                let cfg = SceneConfig {
+                    noise_sigma: sigma,
+                    ..SceneConfig::paper("fguv0").unwrap()
+                };
+                let sc: Scene<5> = scene::sample(&cfg, &mut rng).unwrap();
+                let model = perturbed(&sc, eps, &mut rng);
+                let pts = sc.points.map(|v| v.map(|p| Point2::new(p[0], p[1])));
+                let rep = solver
+                    .solve_near(&pts, &model, &SolveOptions::default())
+                    .unwrap();
+                steps += rep.steps;
+                if let Some(s) = rep.solutions.first() {
+                    any += 1;
+                    let e = crate::metrics::delta_fg(&s.intrinsics, &sc.intrinsics);
+                    if (sigma == 0.0 && e < 1e-6) || (sigma > 0.0 && e < 0.5) {
+                        found += 1;
+                    }
+                }
+            }
+            eprintln!(
+                "eps {eps} sigma {sigma}: solution {any}/{n}, true {found}/{n}, {:.1} steps/solve",
+                steps as f64 / n as f64
+            );
+        }
+    }
+}
+
+/// The anchor of a model is an exact problem–solution pair of the solver's system, for a model
+/// off the prior too (its `K` is projected onto the prior first), and a sample the model sees
+/// behind a camera has no anchor.
+#[test]
+fn anchors_solve_the_generated_systems() {
+    fn check<S: System, const N: usize>(system: S, prior: Prior, name: &str) {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let norm = Normalisation::new(&KnownIntrinsics::default(), &frame()).unwrap();
+        for _ in 0..10 {
+            let cfg = SceneConfig {
+                noise_sigma: 1.0,
+                ..SceneConfig::paper(name).unwrap()
+            };
+            let sc: Scene<N> = scene::sample(&cfg, &mut rng).unwrap();
+            let mut model = perturbed(&sc, 0.05, &mut rng);
+            model.k[(0, 1)] = 7.0; // skew: off every prior but fguvs
+            let a = anchor::anchor(prior, &model, &sc.points, &norm).unwrap();
+            let mut f = vec![C64::new(0.0, 0.0); system.nvars()];
+            system.evaluate_value(&a.solution, &a.parameters, &mut f);
+            let worst = f.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            assert!(worst < 1e-11, "{name}: |F(anchor)| = {worst:e}");
+            // The anchor points are near the noisy sample (the model is off by 5 %), not on it.
+            let p = target(&norm, &sc.points);
+            let gap = p
+                .iter()
+                .zip(&a.parameters)
+                .map(|(x, y)| (x - y).norm())
+                .fold(0.0, f64::max);
+            assert!(
+                gap > 1e-4 && gap < 0.5,
+                "{name}: anchor {gap:e} from the sample"
+            );
+            // Seen from behind (camera 2 turned around), the sample has no anchor.
+            let mut behind = model.clone();
+            behind.r[1] =
+                nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, 1.0, -1.0))
+                    * behind.r[1];
+            assert!(anchor::anchor(prior, &behind, &sc.points, &norm).is_none());
+        }
+    }
+    check::<_, 5>(
+        crate::generated::fguv0::DepthEquations,
+        Prior::Fguv0,
+        "fguv0",
+    );
+    check::<_, 5>(
+        crate::generated::ffuv0::DepthEquations,
+        Prior::Ffuv0,
+        "ffuv0",
+    );
+    check::<_, 6>(
+        crate::generated::fguvs::DepthEquations,
+        Prior::Fguvs,
+        "fguvs",
+    );
+}
+
+/// An anchored solve from cameras 1 % off those of a noiseless scene returns the true ones, one
+/// path each, in most scenes: 97 of 100 in the basin study (docs/calibrate.md §Anchored
+/// samples; the others end at another real root, e.g. a point's mirror image through the plane
+/// of points 1–3 where that trilateration is ill-conditioned).
+#[test]
+fn an_anchored_solve_from_nearby_cameras_returns_the_true_ones() {
+    let solver = crate::fguv0::solver().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut found = 0;
+    for _ in 0..20 {
+        let sc: Scene<5> = scene::sample(&SceneConfig::paper("fguv0").unwrap(), &mut rng).unwrap();
+        let model = perturbed(&sc, 0.01, &mut rng);
+        let pts = sc.points.map(|v| v.map(|p| Point2::new(p[0], p[1])));
+        let rep = solver
+            .solve_near(&pts, &model, &SolveOptions::default())
+            .unwrap();
+        assert_eq!(rep.paths, 1);
+        let best = rep
+            .solutions
+            .iter()
+            .map(|s| (s.k - sc.k).norm() / sc.k.norm())
+            .fold(f64::INFINITY, f64::min);
+        found += usize::from(best <= 1e-6);
+    }
+    assert!(found >= 17, "the true K in {found} of 20 scenes");
+}

@@ -129,3 +129,69 @@ fn no_candidates_is_an_error() {
         Err(Error::Options(_))
     ));
 }
+
+/// A mock with an anchored mode that records what it was asked: the sample's full solve
+/// gives the mock's answer, an anchored one returns the model it was anchored at.
+struct Anchoring {
+    inner: Mock,
+    full: std::sync::atomic::AtomicUsize,
+    near: std::sync::atomic::AtomicUsize,
+}
+
+impl MinimalSolver for Anchoring {
+    fn name(&self) -> &str {
+        "anchoring"
+    }
+    fn sample_size(&self) -> usize {
+        self.inner.sample_size()
+    }
+    fn prior(&self) -> Prior {
+        self.inner.prior()
+    }
+    fn solve(&self, sample: &[Track]) -> Vec<Candidate> {
+        self.full.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.inner.solve(sample)
+    }
+    fn solve_near(&self, _sample: &[Track], model: &Candidate) -> Option<Vec<Candidate>> {
+        self.near.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Some(vec![model.clone()])
+    }
+    fn anchored(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn after_the_first_model_samples_are_anchored_and_an_initial_model_anchors_them_all() {
+    use std::sync::atomic::Ordering::Relaxed;
+    let p = problem(200, 0.3, 1.0, 42);
+    let solver = |p: &Problem| Anchoring {
+        inner: mock(p),
+        full: 0.into(),
+        near: 0.into(),
+    };
+    let s = solver(&p);
+    let est = estimate(&p.tracks, &s, &RansacOptions::default()).unwrap();
+    let (full, near) = (s.full.load(Relaxed), s.near.load(Relaxed));
+    assert_eq!(full + near, est.samples);
+    assert_eq!(near, est.anchored_samples);
+    assert!(full >= 1 && near >= 1, "{full} full, {near} anchored");
+    // Without the mode every sample is a full solve.
+    let s = solver(&p);
+    let off = RansacOptions {
+        anchored: false,
+        ..RansacOptions::default()
+    };
+    let est = estimate(&p.tracks, &s, &off).unwrap();
+    assert_eq!(
+        (s.full.load(Relaxed), est.anchored_samples),
+        (est.samples, 0)
+    );
+    // From an initial model: no full solve at all, and the truth's inliers are found.
+    let s = solver(&p);
+    let est = estimate_from(&p.tracks, &s, Some(&p.truth), &RansacOptions::default()).unwrap();
+    assert_eq!(s.full.load(Relaxed), 0);
+    assert_eq!(est.anchored_samples, est.samples);
+    let found: HashSet<usize> = est.inliers.iter().copied().collect();
+    assert!(found.is_disjoint(&p.outlier_set) && found.len() >= 135);
+}
