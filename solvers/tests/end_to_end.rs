@@ -103,17 +103,19 @@ fn fguv0_end_to_end_without_bootstrap() {
     end_to_end("fguv0", Layout::General, 1, 1000, None);
 }
 
+/// Kruppa's degenerate configuration with the default pipeline: the Kruppa-8 bootstrap cannot
+/// give a trusted model there, so the first one comes from fguv0's full solves.
 #[test]
-#[ignore = "long: fguv0 full solves (~20 s each on 2 cores) until the first model"]
+#[ignore = "long: fguv0 full solves (~20 s each on 2 cores) until a trusted model"]
 fn fguv0_end_to_end_in_kruppas_degenerate_configuration() {
-    end_to_end("fguv0", Layout::KruppaDegenerate, 4, 1000, None);
+    end_to_end("fguv0", Layout::KruppaDegenerate, 4, 1000, Some("kruppa8"));
 }
 
 /// 20 scenes per solver: the estimate is always within `SD_BOUND` standard deviations, and the 1 %
 /// bound of issue 6 holds where the data allow it (the standard deviation of `f` on these
 /// scenes is 1–3 %: docs/calibrate.md §Anchored samples).
 #[test]
-#[ignore = "long: 60 calibrations, ~5 min on 2 cores"]
+#[ignore = "long: 60 calibrations, ~20 min on 2 cores (one scene needs 24 full fguv0 solves)"]
 fn twenty_scenes_per_solver() {
     for solver in ["fguv0", "ffuv0", "fguvs"] {
         let held = (10..30)
