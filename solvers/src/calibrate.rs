@@ -327,6 +327,38 @@ mod tests {
         assert!(serde_json::from_str::<serde_json::Value>(&cal.to_json()).is_ok());
     }
 
+    /// Critical motions through the real fguv0 solver (anchored samples after the Kruppa-8
+    /// bootstrap, or full solves): reported, not a confident wrong `K`.
+    #[test]
+    #[cfg_attr(
+        not(start_data_fguv0),
+        ignore = "start-data/fguv0.ron absent at build time"
+    )]
+    fn critical_motions_are_reported_through_the_real_solver() {
+        for (name, make) in [
+            (
+                "turntable",
+                test_scene::turntable as fn(&mut ChaCha8Rng, usize, [f64; 5]) -> _,
+            ),
+            ("pure rotation", test_scene::pure_rotation),
+        ] {
+            let mut rng = ChaCha8Rng::seed_from_u64(8);
+            let scene = make(&mut rng, 100, K_ZERO_SKEW);
+            let t = test_scene::noisy(&scene.tracks, 0.5, &mut rng);
+            let tracks = Tracks::new(t, Some(IMAGE), "synthetic").unwrap();
+            let opts = Options {
+                ransac: RansacOptions {
+                    max_samples: 64,
+                    ..RansacOptions::default()
+                },
+                ..Options::default()
+            };
+            let cal = calibrate(&tracks, &opts).unwrap();
+            assert!(cal.degenerate, "{name}: {cal:?}");
+            assert!(cal.warnings.iter().any(|w| w.starts_with("degenerate")));
+        }
+    }
+
     #[test]
     fn too_few_tracks_is_an_error() {
         let (tracks, mock) = setup(false);

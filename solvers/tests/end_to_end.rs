@@ -103,12 +103,19 @@ fn fguv0_end_to_end_without_bootstrap() {
     end_to_end("fguv0", Layout::General, 1, 1000, None);
 }
 
-/// Kruppa's degenerate configuration with the default pipeline: the Kruppa-8 bootstrap cannot
-/// give a trusted model there, so the first one comes from fguv0's full solves.
+/// Kruppa's degenerate configuration (centres on a sphere, axes through its centre) with the
+/// default pipeline. Noise breaks the exact degeneracy enough for Kruppa-8 to give a rough
+/// first model, which the refinement under fguv0's prior and the anchored samples correct.
 #[test]
-#[ignore = "long: fguv0 full solves (~20 s each on 2 cores) until a trusted model"]
 fn fguv0_end_to_end_in_kruppas_degenerate_configuration() {
     end_to_end("fguv0", Layout::KruppaDegenerate, 4, 1000, Some("kruppa8"));
+}
+
+/// The same with every model from fguv0 itself.
+#[test]
+#[ignore = "long: fguv0 full solves (~20 s each on 2 cores) until a trusted model"]
+fn fguv0_end_to_end_in_kruppas_degenerate_configuration_without_bootstrap() {
+    end_to_end("fguv0", Layout::KruppaDegenerate, 4, 1000, None);
 }
 
 /// 20 scenes per solver: the estimate is always within `SD_BOUND` standard deviations, and the 1 %
