@@ -177,6 +177,45 @@ fn bad_arguments_are_rejected_in_one_line() {
         ],
         "--threads",
     );
+    rejects(
+        &[
+            "calibrate",
+            "--solver",
+            "fguv0",
+            "--input",
+            &p,
+            "--bootstrap",
+            "kruppa9",
+        ],
+        "unknown solver `kruppa9`",
+    );
+}
+
+/// The README's main command: the fguv0 pipeline on the embedded scene finds its camera.
+#[test]
+#[cfg_attr(
+    not(start_data_fguv0),
+    ignore = "start-data/fguv0.ron absent at build time: run `cargo xtask generate --solver fguv0`"
+)]
+fn demo_calibrates_the_embedded_scene_with_fguv0() {
+    let out = autocal(&["demo", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["solver"], "fguv0");
+    assert_eq!(v["bootstrap"], "kruppa8");
+    assert!(v["anchored_samples"].as_u64().unwrap() > 0);
+    for (key, tol) in [("f", 0.01), ("g", 0.01), ("u", 0.03), ("v", 0.03)] {
+        let (est, truth) = (v[key].as_f64().unwrap(), v["truth"][key].as_f64().unwrap());
+        assert!(
+            (est - truth).abs() <= tol * truth,
+            "{key}: {est} vs {truth}"
+        );
+    }
+    assert_eq!(v["degenerate"], false);
 }
 
 #[test]
