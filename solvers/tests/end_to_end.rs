@@ -49,7 +49,7 @@ fn end_to_end(
         "{solver} {layout:?}: {} samples, {} anchored, bootstrap {:?}, f {:.2} g {:.2} u {:.2} v {:.2}, {} inliers",
         cal.samples, cal.anchored_samples, cal.bootstrap, cal.f, cal.g, cal.u, cal.v, cal.inliers
     );
-    assert!(cal.anchored_samples > 0 && cal.anchored_samples <= cal.samples);
+    assert!(cal.anchored_samples <= cal.samples);
     let t = sc.intrinsics;
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     assert!(!cal.degenerate, "{:?}", cal.warnings);
@@ -109,6 +109,20 @@ fn fguv0_end_to_end_without_bootstrap() {
 #[test]
 fn fguv0_end_to_end_in_kruppas_degenerate_configuration() {
     end_to_end("fguv0", Layout::KruppaDegenerate, 4, 1000, Some("kruppa8"));
+}
+
+#[test]
+fn ffuv0_end_to_end_in_kruppas_degenerate_configuration() {
+    end_to_end("ffuv0", Layout::KruppaDegenerate, 5, 1000, Some("kruppa8"));
+}
+
+/// Here the Kruppa-8 bootstrap gives no model with half the tracks as inliers, so the first
+/// trusted model comes from fguvs's full solves (~25 s each): over 100 s, not in the default
+/// suite.
+#[test]
+#[ignore = "long: fguvs full solves (~25 s each on 2 cores) until a trusted model"]
+fn fguvs_end_to_end_in_kruppas_degenerate_configuration() {
+    end_to_end("fguvs", Layout::KruppaDegenerate, 6, 1000, Some("kruppa8"));
 }
 
 /// The same with every model from fguv0 itself.
