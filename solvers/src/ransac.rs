@@ -46,7 +46,7 @@ pub trait MinimalSolver: Sync {
     /// All real candidate cameras consistent with the sample (possibly none).
     fn solve(&self, sample: &[Track]) -> Vec<Candidate>;
     /// The candidates of the sample that continue `model` (an *anchored* solve: far cheaper
-    /// than [`Self::solve`], and only as good as the model; docs/solvers.md §Anchored solves),
+    /// than [`Self::solve`], and only as good as the model; docs/calibrate.md §Anchored samples),
     /// or `None` for a solver without such a mode.
     fn solve_near(&self, _sample: &[Track], _model: &Candidate) -> Option<Vec<Candidate>> {
         None

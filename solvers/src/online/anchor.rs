@@ -1,5 +1,5 @@
 //! Anchored solves: the solution of a sample that continues a model, by one path instead of
-//! all of them (docs/solvers.md §Anchored solves).
+//! all of them (docs/calibrate.md §Anchored samples).
 //!
 //! A full solve tracks every start solution (2313 paths for fguv0) to find every real camera
 //! of a sample. Inside a robust estimator that already has a model `(K, R_i, C_i)` of the
