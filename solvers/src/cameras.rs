@@ -161,6 +161,11 @@ impl Prior {
         }
     }
 
+    /// `K` (any scale) made to satisfy the prior, with `K₃₃ = 1` ([`Self::project`]).
+    pub fn project_k(self, k: &Matrix3<f64>) -> Matrix3<f64> {
+        k_of(&self.project(&intrinsics_of(k)))
+    }
+
     /// Names of the free intrinsics, in parameter order.
     pub fn free_names(self) -> &'static [&'static str] {
         match self {

@@ -422,6 +422,27 @@ impl<S: System, const N: usize> Solver<S, N> {
         Ok(self.report(&ends, &norm, pixels))
     }
 
+    /// The candidate cameras of `solve` on a RANSAC sample (`sample[point][view]`), with the
+    /// solver's frame; none for a sample of the wrong size or a solve that fails.
+    fn candidates(
+        &self,
+        sample: &[Track],
+        solve: impl FnOnce(&[[[f64; 2]; N]; 3], &SolveOptions) -> Result<SolveReport<N>, SolveError>,
+    ) -> Vec<Candidate> {
+        if sample.len() != N {
+            return Vec::new();
+        }
+        let pixels: [[[f64; 2]; N]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|p| sample[p][i]));
+        let opts = SolveOptions {
+            frame: self.frame,
+            ..SolveOptions::default()
+        };
+        solve(&pixels, &opts)
+            .map(|r| r.solutions.iter().map(Solution::candidate).collect())
+            .unwrap_or_default()
+    }
+
     /// The report of the endpoints `ends` of a solve of `pixels` conditioned by `norm`:
     /// duplicates dropped, statuses counted, the real physical endpoints made solutions.
     fn report(
@@ -575,18 +596,7 @@ impl<S: System + Clone, const N: usize> MinimalSolver for Solver<S, N> {
 
     /// All candidates; none for a sample of the wrong size or one the solver cannot condition.
     fn solve(&self, sample: &[Track]) -> Vec<Candidate> {
-        if sample.len() != N {
-            return Vec::new();
-        }
-        let pixels: [[[f64; 2]; N]; 3] =
-            std::array::from_fn(|i| std::array::from_fn(|p| sample[p][i]));
-        let opts = SolveOptions {
-            frame: self.frame,
-            ..SolveOptions::default()
-        };
-        self.solve_pixels(&pixels, &opts)
-            .map(|r| r.solutions.iter().map(Solution::candidate).collect())
-            .unwrap_or_default()
+        self.candidates(sample, |pixels, opts| self.solve_pixels(pixels, opts))
     }
 
     fn anchored(&self) -> bool {
@@ -596,20 +606,9 @@ impl<S: System + Clone, const N: usize> MinimalSolver for Solver<S, N> {
     /// The candidate that continues `model` (one path, [`Solver::solve_near`]); none for a
     /// sample of the wrong size or one the solver cannot condition.
     fn solve_near(&self, sample: &[Track], model: &Candidate) -> Option<Vec<Candidate>> {
-        if sample.len() != N {
-            return Some(Vec::new());
-        }
-        let pixels: [[[f64; 2]; N]; 3] =
-            std::array::from_fn(|i| std::array::from_fn(|p| sample[p][i]));
-        let opts = SolveOptions {
-            frame: self.frame,
-            ..SolveOptions::default()
-        };
-        Some(
-            self.solve_pixels_near(&pixels, model, &opts)
-                .map(|r| r.solutions.iter().map(Solution::candidate).collect())
-                .unwrap_or_default(),
-        )
+        Some(self.candidates(sample, |pixels, opts| {
+            self.solve_pixels_near(pixels, model, opts)
+        }))
     }
 }
 

@@ -337,7 +337,7 @@ pub fn refine(
     let mut init = initial.in_reference_gauge().ok_or_else(|| {
         Error::Refinement("camera 2 has the centre of camera 1 (no baseline)".into())
     })?;
-    init.k = k_of(&prior.project(&intrinsics_of(&init.k)));
+    init.k = prior.project_k(&init.k);
     let tri = Triangulator::new(&init)
         .ok_or_else(|| Error::Refinement("initial K is singular".into()))?;
     let points = initial_points(&init, &tri, tracks)?;

@@ -27,7 +27,7 @@
 use super::Solver;
 use super::{conditioning, omega_unknowns_of, target, SolveError, SolveOptions, SolveReport};
 use crate::camera::{Intrinsics, Normalisation};
-use crate::cameras::{intrinsics_of, k_of, Candidate, Prior, Track};
+use crate::cameras::{Candidate, Prior, Track};
 use crate::homotopy::{repair_detours, track_with, ParameterPath, System, Workspace, C64};
 use crate::triangulate::Triangulator;
 use nalgebra::Point2;
@@ -41,14 +41,6 @@ pub(crate) struct Anchor {
     pub solution: Vec<C64>,
 }
 
-/// `model` with `K` scaled to `K₃₃ = 1` and made to satisfy `prior`.
-fn on_prior(model: &Candidate, prior: Prior) -> Candidate {
-    Candidate {
-        k: k_of(&prior.project(&intrinsics_of(&model.k))),
-        ..model.clone()
-    }
-}
-
 /// The anchor of the sample `pixels` (`pixels[view][point]`) at `model`, conditioned by `norm`;
 /// `None` when a track does not triangulate in front of the (prior-satisfying) cameras or `K`
 /// is not a camera.
@@ -58,7 +50,10 @@ pub(crate) fn anchor<const N: usize>(
     pixels: &[[[f64; 2]; N]; 3],
     norm: &Normalisation,
 ) -> Option<Anchor> {
-    let cams = on_prior(model, prior);
+    let cams = Candidate {
+        k: prior.project_k(&model.k),
+        ..model.clone()
+    };
     let tri = Triangulator::new(&cams)?;
     let mut points = [[[0.0; 2]; N]; 3];
     let mut depths = [[0.0; N]; 3];

@@ -15,12 +15,7 @@ fn bare<S: System, const N: usize>(system: S, name: &'static str, prior: Prior) 
 /// The true solution of `sc` in the unknown layout of `prior`, for the conditioned points.
 fn true_unknowns<const N: usize>(sc: &Scene<N>, prior: Prior, norm: &Normalisation) -> Vec<f64> {
     let kt = Intrinsics::from_k(&norm.normalise_k(&sc.k)).unwrap();
-    let [u, v, w_f, w_g, sigma] = kt.omega_unknowns();
-    let mut x = match prior {
-        Prior::Ffuv0 => vec![u, v, w_f],
-        Prior::Fguv0 => vec![u, v, w_f, w_g],
-        Prior::Fguvs => vec![u, v, w_f, w_g, sigma],
-    };
+    let mut x = omega_unknowns_of(prior, &kt.omega_unknowns());
     x.extend(sc.gauge_depths().iter().flatten().skip(1));
     x
 }
