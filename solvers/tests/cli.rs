@@ -165,30 +165,15 @@ fn bad_arguments_are_rejected_in_one_line() {
         ],
         "cannot read",
     );
-    rejects(
-        &[
-            "calibrate",
-            "--solver",
-            "fguv0",
-            "--input",
-            &p,
-            "--threads",
-            "0",
-        ],
-        "--threads",
-    );
-    rejects(
-        &[
-            "calibrate",
-            "--solver",
-            "fguv0",
-            "--input",
-            &p,
-            "--bootstrap",
-            "kruppa9",
-        ],
-        "unknown solver `kruppa9`",
-    );
+    for (flag, value, needle) in [
+        ("--threads", "0", "--threads"),
+        ("--bootstrap", "kruppa9", "unknown solver `kruppa9`"),
+    ] {
+        rejects(
+            &["calibrate", "--solver", "fguv0", "--input", &p, flag, value],
+            needle,
+        );
+    }
 }
 
 /// The README's main command: the fguv0 pipeline on the embedded scene finds its camera.
