@@ -3,10 +3,13 @@
 //! JSON form is documented in `docs/formats.md` ("Calibration") and `docs/calibrate.md`.
 
 use crate::camera::ImageFrame;
+use crate::cameras::k_of;
 use crate::cameras::Candidate;
 use crate::error::Error;
 use crate::io::Tracks;
+use crate::kruppa::solver::cameras_of_calibration;
 use crate::online::{minimal_solver, sample_size};
+use crate::ransac::consensus::epipolar_consensus;
 use crate::ransac::{estimate, estimate_from, MinimalSolver, RansacOptions};
 use serde::{Deserialize, Serialize};
 
@@ -112,7 +115,8 @@ pub struct Calibration {
     /// Of those, the anchored ones (one path from the best model).
     #[serde(default)]
     pub anchored_samples: usize,
-    /// The solver that gave the first model, if a bootstrap did.
+    /// Where the first model came from, if not from full solves: the bootstrap solver's name,
+    /// or [`FOCAL_SWEEP`].
     #[serde(default)]
     pub bootstrap: Option<String>,
     /// RANSAC seed.
@@ -142,24 +146,61 @@ impl Calibration {
     }
 }
 
-/// The first model of `solver` from the robust estimate of [`Options::bootstrap`] (with the
-/// same RANSAC options), with the bootstrap's name; `None` where the bootstrap does not apply
-/// or finds no model. Only an unknown bootstrap name is an error.
-fn bootstrap(
+/// [`Calibration::bootstrap`] when the first model came from the focal sweep.
+pub const FOCAL_SWEEP: &str = "focal sweep";
+
+/// The focal lengths of the sweep, in units of the frame's larger side `2·half_size`: a factor
+/// √2 apart from a field of view of ~130° (0.25) to ~28° (2.0), so that one guess lies within
+/// 19 % of any focal length in that range, inside the basin of the local optimisation on
+/// well-spread views (docs/calibrate.md §First models).
+pub const FOCAL_SWEEP_FACTORS: [f64; 7] = [0.25, 0.354, 0.5, 0.707, 1.0, 1.414, 2.0];
+
+/// The focal sweep: for each focal length of [`FOCAL_SWEEP_FACTORS`], the camera with that
+/// `f = g`, zero skew and the principal point at the frame's centre, with the poses of its
+/// essential matrices on the epipolar consensus (`kruppa::solver::cameras_of_calibration`).
+/// It needs no Kruppa equations, so it works where they are degenerate (centres on a sphere,
+/// axes through its centre), which Kruppa-8 does not.
+fn focal_sweep(tracks: &Tracks, consensus: &[usize]) -> Result<Vec<Candidate>, Error> {
+    let frame = frame_of(tracks)?;
+    let inliers: Vec<_> = consensus.iter().map(|&i| tracks.tracks[i]).collect();
+    Ok(FOCAL_SWEEP_FACTORS
+        .iter()
+        .filter_map(|factor| {
+            let f = 2.0 * factor * frame.half_size;
+            let [u, v] = frame.centre;
+            let k = k_of(&[f, f, u, v, 0.0]);
+            cameras_of_calibration(&k, &inliers)
+        })
+        .collect())
+}
+
+/// The first models of `solver` (docs/calibrate.md §First models), each named: the robust
+/// estimate of [`Options::bootstrap`] (with the same RANSAC options) and the
+/// [`focal_sweep`]. None where the bootstrap is off or does not apply (too few tracks, a
+/// solver without anchored samples). Only an unknown bootstrap name is an error.
+fn first_models(
     tracks: &Tracks,
     solver: &dyn MinimalSolver,
     opts: &Options,
-) -> Result<Option<(String, Candidate)>, Error> {
+) -> Result<Vec<(String, Candidate)>, Error> {
     let Some(name) = opts.bootstrap.as_deref() else {
-        return Ok(None);
+        return Ok(Vec::new());
     };
     let cheap = crate::registry::solver(name)?;
     if !(opts.ransac.anchored && solver.anchored()) || tracks.tracks.len() < cheap.sample_size() {
-        return Ok(None);
+        return Ok(Vec::new());
     }
-    Ok(estimate(&tracks.tracks, cheap.as_ref(), &opts.ransac)
-        .ok()
-        .map(|e| (name.to_string(), e.refinement.cameras)))
+    let mut models: Vec<(String, Candidate)> =
+        estimate(&tracks.tracks, cheap.as_ref(), &opts.ransac)
+            .ok()
+            .map(|e| (name.to_string(), e.refinement.cameras))
+            .into_iter()
+            .collect();
+    let consensus = epipolar_consensus(&tracks.tracks, &opts.ransac);
+    for c in focal_sweep(tracks, &consensus)? {
+        models.push((FOCAL_SWEEP.to_string(), c));
+    }
+    Ok(models)
 }
 
 /// Calibrates from `tracks` with `solver`: robust estimation, refinement, covariance and the
@@ -170,13 +211,9 @@ pub fn calibrate_with(
     opts: &Options,
 ) -> Result<Calibration, Error> {
     tracks.require(solver.sample_size(), solver.name())?;
-    let first = bootstrap(tracks, solver, opts)?;
-    let est = estimate_from(
-        &tracks.tracks,
-        solver,
-        first.as_ref().map(|(_, c)| c),
-        &opts.ransac,
-    )?;
+    let first = first_models(tracks, solver, opts)?;
+    let models: Vec<Candidate> = first.iter().map(|(_, c)| c.clone()).collect();
+    let est = estimate_from(&tracks.tracks, solver, &models, &opts.ransac)?;
     let r = &est.refinement;
     let n = tracks.tracks.len();
     let [f, g, u, v, s] = r.intrinsics;
@@ -242,7 +279,7 @@ pub fn calibrate_with(
         degenerate: r.degeneracy.degenerate,
         samples: est.samples,
         anchored_samples: est.anchored_samples,
-        bootstrap: first.map(|(name, _)| name),
+        bootstrap: est.initial.map(|i| first[i].0.clone()),
         seed: opts.ransac.seed,
         warnings,
     })

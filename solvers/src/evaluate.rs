@@ -153,6 +153,7 @@ pub struct Row {
 fn layout_name(layout: Layout) -> &'static str {
     match layout {
         Layout::General => "general",
+        Layout::WideBaseline => "wide",
         Layout::KruppaDegenerate => "degenerate",
     }
 }

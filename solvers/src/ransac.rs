@@ -14,6 +14,8 @@
 //! parallel (rayon) and its results folded in sample order, so the outcome does not depend on
 //! the number of threads.
 
+pub mod consensus;
+
 use crate::cameras::{Candidate, Prior, Track};
 use crate::error::Error;
 use crate::refine::{refine, Refinement};
@@ -84,7 +86,17 @@ pub struct RansacOptions {
     /// poor bootstrap) must not stop the full solves. Default `calibrate::LOW_INLIER_RATIO`
     /// (one half), the ratio below which a calibration is reported as untrustworthy.
     pub anchor_inlier_ratio: f64,
+    /// The share of the epipolar consensus ([`consensus::epipolar_consensus`]) a model's
+    /// inliers must reach before it anchors samples: the right `K` explains nearly all of the
+    /// consensus (measured: 0.97–1.0), a wrong one with a majority of inliers does not (the
+    /// Kruppa-8 bootstrap of a near-degenerate scene: 0.85). Default
+    /// [`CONSENSUS_SHARE`] (docs/calibrate.md §Epipolar consensus).
+    pub anchor_consensus_share: f64,
 }
+
+/// Default [`RansacOptions::anchor_consensus_share`], also the share below which a
+/// calibration is reported as explaining too little (`calibrate`).
+pub const CONSENSUS_SHARE: f64 = 0.9;
 
 impl Default for RansacOptions {
     fn default() -> Self {
@@ -98,6 +110,7 @@ impl Default for RansacOptions {
             lo_steps: 4,
             anchored: true,
             anchor_inlier_ratio: crate::calibrate::LOW_INLIER_RATIO,
+            anchor_consensus_share: CONSENSUS_SHARE,
         }
     }
 }
@@ -113,6 +126,9 @@ impl RansacOptions {
         }
         if !(0.0..=1.0).contains(&self.anchor_inlier_ratio) {
             return bad("anchor_inlier_ratio must lie between 0 and 1");
+        }
+        if !(0.0..=1.0).contains(&self.anchor_consensus_share) {
+            return bad("anchor_consensus_share must lie between 0 and 1");
         }
         if self.max_samples == 0 || self.batch == 0 {
             return bad("max_samples and batch must be positive");
@@ -137,6 +153,10 @@ pub struct Estimate {
     pub samples: usize,
     /// Of those, the samples solved by [`MinimalSolver::solve_near`].
     pub anchored_samples: usize,
+    /// Size of the epipolar consensus of the tracks ([`consensus::epipolar_consensus`]).
+    pub consensus: usize,
+    /// Index of the initial model ([`estimate_from`]) that was the first model, if any.
+    pub initial: Option<usize>,
 }
 
 /// MSAC score of `cams` (lower is better); `None` if `K` is singular.
@@ -220,16 +240,18 @@ pub fn estimate(
     solver: &dyn MinimalSolver,
     opts: &RansacOptions,
 ) -> Result<Estimate, Error> {
-    estimate_from(tracks, solver, None, opts)
+    estimate_from(tracks, solver, &[], opts)
 }
 
-/// [`estimate`] starting from the model `initial` (e.g. the estimate of a cheaper solver),
-/// which is scored and locally optimised under the solver's prior before the first sample:
-/// with [`RansacOptions::anchored`], every sample is then an anchored solve.
+/// [`estimate`] starting from the models `initial` (e.g. the estimate of a cheaper solver),
+/// each scored and locally optimised under the solver's prior before the first sample; the
+/// best is the first model, and when it is trusted ([`RansacOptions::anchor_inlier_ratio`],
+/// [`RansacOptions::anchor_consensus_share`]) every sample is an anchored solve
+/// ([`RansacOptions::anchored`]).
 pub fn estimate_from(
     tracks: &[Track],
     solver: &dyn MinimalSolver,
-    initial: Option<&Candidate>,
+    initial: &[Candidate],
     opts: &RansacOptions,
 ) -> Result<Estimate, Error> {
     opts.check()?;
@@ -243,13 +265,30 @@ pub fn estimate_from(
     let prior = solver.prior();
     let tau2 = opts.threshold2();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let consensus = consensus::epipolar_consensus(tracks, opts).len();
+    // Whether a model with `count` inliers may anchor samples (RansacOptions::anchored).
+    let trusted = |count: usize| {
+        count as f64 >= opts.anchor_inlier_ratio * n as f64
+            && count as f64 >= opts.anchor_consensus_share * consensus as f64
+    };
     let mut best: Option<(f64, Candidate)> = None;
     let mut required = opts.max_samples;
-    let mut best_ratio = 0.0;
-    if let Some(start) = initial.and_then(|c| score(c, tracks, tau2).map(|sc| (sc, c.clone()))) {
-        let improved = local_optimisation(tracks, prior, start, tau2, opts.lo_steps);
-        best_ratio = inliers(&improved.1, tracks, tau2).len() as f64 / n as f64;
-        required = required_samples(best_ratio, s, opts.confidence);
+    let mut best_inliers = 0;
+    let improved_initial = initial
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| score(c, tracks, tau2).map(|sc| (i, (sc, c.clone()))))
+        .map(|(i, start)| {
+            (
+                i,
+                local_optimisation(tracks, prior, start, tau2, opts.lo_steps),
+            )
+        })
+        .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0));
+    let first = improved_initial.as_ref().map(|(i, _)| *i);
+    if let Some((_, improved)) = improved_initial {
+        best_inliers = inliers(&improved.1, tracks, tau2).len();
+        required = required_samples(best_inliers as f64 / n as f64, s, opts.confidence);
         best = Some(improved);
     }
     let (mut drawn, mut anchored) = (0, 0);
@@ -261,7 +300,7 @@ pub fn estimate_from(
         drawn += round;
         let model = best
             .as_ref()
-            .filter(|_| opts.anchored && best_ratio >= opts.anchor_inlier_ratio)
+            .filter(|_| opts.anchored && trusted(best_inliers))
             .map(|b| &b.1);
         let results: Vec<(bool, Option<(f64, Candidate)>)> = samples
             .par_iter()
@@ -291,8 +330,8 @@ pub fn estimate_from(
             };
             if better {
                 let improved = local_optimisation(tracks, prior, candidate, tau2, opts.lo_steps);
-                best_ratio = inliers(&improved.1, tracks, tau2).len() as f64 / n as f64;
-                required = required_samples(best_ratio, s, opts.confidence);
+                best_inliers = inliers(&improved.1, tracks, tau2).len();
+                required = required_samples(best_inliers as f64 / n as f64, s, opts.confidence);
                 best = Some(improved);
             }
         }
@@ -328,6 +367,8 @@ pub fn estimate_from(
         refinement,
         inliers: idx,
         samples: drawn,
+        consensus,
+        initial: first,
         anchored_samples: anchored,
     })
 }

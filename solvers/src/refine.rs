@@ -425,7 +425,7 @@ pub fn refine(
     let determined = relative_sd_1px <= MAX_RELATIVE_SD_1PX;
     let reason = if !determined {
         Some(format!(
-            "K is not determined under prior {}: one pixel of noise moves the intrinsics by {} of f (limit {MAX_RELATIVE_SD_1PX}); critical motion (pure rotation, turntable, planar motion)?",
+            "K is not determined under prior {}: one pixel of noise moves the intrinsics by {} of f (limit {MAX_RELATIVE_SD_1PX}); critical motion (pure rotation, turntable, planar motion) or a planar scene?",
             prior.name(),
             if relative_sd_1px.is_finite() { format!("{relative_sd_1px:.3}") } else { "an unbounded amount".into() }
         ))

@@ -12,6 +12,12 @@
 //! - [`Layout::General`]: cameras 2 and 3 at distance 1–2 from camera 1 (baseline/depth ≈
 //!   1/6–1/3), each looking at `O` displaced by up to ±1 per axis, rolled by up to ±10°; the
 //!   optical axes do not meet in one point.
+//! - [`Layout::WideBaseline`]: a capture that walks around the object: cameras 2 and 3 are
+//!   `45°–60°` around `O` from camera 1, about horizontal axes `75°–105°` apart (one view
+//!   from the side, one from above or below, say), at `0.7–1.1` times camera 1's distance from
+//!   `O`, each looking at `O` displaced by up to ±1 per axis, rolled by up to ±10°. Here three views
+//!   determine K to a fraction of a percent at σ = 1 px (docs/calibrate.md §Accuracy and
+//!   geometry).
 //! - [`Layout::KruppaDegenerate`]: the degenerate configuration of the Kruppa equations: all
 //!   optical centres on the sphere of radius `D` about `O` (camera 1 at the origin is on it)
 //!   and every optical axis through `O`. Cameras 2 and 3 are `10°–25°` around the sphere from
@@ -34,6 +40,7 @@ pub const MAX_DRAWS: usize = 10_000;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Layout {
     General,
+    WideBaseline,
     KruppaDegenerate,
 }
 
@@ -131,11 +138,23 @@ fn unit_in_plane_xy<R: Rng + ?Sized>(rng: &mut R) -> Unit<Vector3<f64>> {
     Unit::new_unchecked(Vector3::new(phi.cos(), phi.sin(), 0.0))
 }
 
+/// Up to ±1 per axis.
+fn jitter<R: Rng + ?Sized>(rng: &mut R) -> Vector3<f64> {
+    Vector3::new(
+        rng.gen_range(-1.0..1.0),
+        rng.gen_range(-1.0..1.0),
+        rng.gen_range(-1.0..1.0),
+    )
+}
+
 fn cameras<R: Rng + ?Sized>(layout: Layout, rng: &mut R) -> [Pose; 3] {
     let o = Vector3::new(0.0, 0.0, SCENE_DISTANCE);
     let down = Vector3::y();
     let max_roll = 10f64.to_radians();
     let mut out = [Pose::identity(); 3];
+    // WideBaseline: the direction of the axis camera 2 is rotated about (camera 3's is about
+    // 90° from it).
+    let mut axis_angle: Option<f64> = None;
     for pose in out.iter_mut().skip(1) {
         let (c, target) = match layout {
             Layout::General => {
@@ -146,12 +165,22 @@ fn cameras<R: Rng + ?Sized>(layout: Layout, rng: &mut R) -> [Pose; 3] {
                     rng.gen_range(-0.5..0.5),
                 );
                 let c = dir.normalize() * rng.gen_range(1.0..2.0);
-                let jitter = Vector3::new(
-                    rng.gen_range(-1.0..1.0),
-                    rng.gen_range(-1.0..1.0),
-                    rng.gen_range(-1.0..1.0),
-                );
-                (c, o + jitter)
+                (c, o + jitter(rng))
+            }
+            Layout::WideBaseline => {
+                // 45°–60° around O from camera 1 about a horizontal axis, the two axes
+                // 75°–105° apart (parallel axes would be a turntable, a critical motion);
+                // 0.7–1.1 times as far from O; looking at O displaced by up to ±1 per axis.
+                let phi = match axis_angle {
+                    None => rng.gen_range(0.0..std::f64::consts::TAU),
+                    Some(first) => first + rng.gen_range(75f64..105.0).to_radians(),
+                };
+                axis_angle = Some(phi);
+                let axis = Unit::new_unchecked(Vector3::new(phi.cos(), phi.sin(), 0.0));
+                let angle = rng.gen_range(45f64..60.0).to_radians();
+                let c =
+                    o + Rotation3::from_axis_angle(&axis, angle) * (-o) * rng.gen_range(0.7..1.1);
+                (c, o + jitter(rng))
             }
             Layout::KruppaDegenerate => {
                 // Rotate camera 1's centre about O by 10°–25° around a horizontal axis.
@@ -251,10 +280,19 @@ mod tests {
     #[test]
     fn ground_truth_reproduces_the_clean_points() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        for layout in [Layout::General, Layout::KruppaDegenerate] {
+        let o = Vector3::new(0.0, 0.0, SCENE_DISTANCE);
+        // The angle at O between camera 1 and camera i, in degrees.
+        let around = |p: &Pose| (-o).angle(&(p.c - o)).to_degrees();
+        let layouts = [
+            (Layout::General, 0.0..=20.0),
+            (Layout::WideBaseline, 45.0..=60.0),
+            (Layout::KruppaDegenerate, 10.0..=25.0),
+        ];
+        for (layout, angles) in layouts {
             for _ in 0..100 {
                 let sc: Scene<6> = sample(&config(layout, 0.0), &mut rng).unwrap();
                 assert_eq!(sc.points, sc.clean);
+                assert!(sc.poses[1..].iter().all(|p| angles.contains(&around(p))));
                 for (i, pose) in sc.poses.iter().enumerate() {
                     assert!((pose.r * pose.r.transpose() - Matrix3::identity()).norm() < 1e-12);
                     assert!((pose.r.determinant() - 1.0).abs() < 1e-12);

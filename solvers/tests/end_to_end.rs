@@ -15,10 +15,24 @@ use solvers::{calibrate, Options, Tracks};
 /// at 3.03), a 4-sd one has probability 6e-5 per value for a Gaussian estimate.
 const SD_BOUND: f64 = 4.0;
 
-/// `max_samples`: the RANSAC budget (docs/calibrate.md §Robust estimation); `bootstrap`:
-/// [`Options::bootstrap`].
+/// Calibrates with `solver` a scene of `layout` drawn with `seed`, with the SM §11.4 camera
+/// of `solver`'s own prior; true when issue 6's literal bound holds (the asserts bind the
+/// estimate to its standard deviations). `max_samples`: the RANSAC budget (docs/calibrate.md
+/// §Robust estimation); `bootstrap`: [`Options::bootstrap`].
 fn end_to_end(
     solver: &str,
+    layout: Layout,
+    seed: u64,
+    max_samples: usize,
+    bootstrap: Option<&str>,
+) -> bool {
+    end_to_end_on(solver, solver, layout, seed, max_samples, bootstrap)
+}
+
+/// [`end_to_end`] with the SM §11.4 camera of the prior `camera`.
+fn end_to_end_on(
+    solver: &str,
+    camera: &str,
     layout: Layout,
     seed: u64,
     max_samples: usize,
@@ -28,7 +42,7 @@ fn end_to_end(
     let config = SceneConfig {
         noise_sigma: 1.0,
         layout,
-        ..SceneConfig::paper(solver).unwrap()
+        ..SceneConfig::paper(camera).unwrap()
     };
     let sc: scene::Scene<200> = scene::sample(&config, &mut rng).unwrap();
     let mut tracks: Vec<[[f64; 2]; 3]> = (0..200)
@@ -46,8 +60,9 @@ fn end_to_end(
     opts.ransac.max_samples = max_samples;
     let cal = calibrate(&tracks, &opts).unwrap();
     eprintln!(
-        "{solver} {layout:?}: {} samples, {} anchored, bootstrap {:?}, f {:.2} g {:.2} u {:.2} v {:.2}, {} inliers",
-        cal.samples, cal.anchored_samples, cal.bootstrap, cal.f, cal.g, cal.u, cal.v, cal.inliers
+        "{solver} on {camera} {layout:?}: {} samples, {} anchored, bootstrap {:?}, f {:.2} g {:.2} u {:.2} v {:.2} (sd {:.2?} {:.2?} {:.2?} {:.2?}), {} inliers",
+        cal.samples, cal.anchored_samples, cal.bootstrap, cal.f, cal.g, cal.u, cal.v,
+        cal.f_sd, cal.g_sd, cal.u_sd, cal.v_sd, cal.inliers
     );
     assert!(cal.anchored_samples <= cal.samples);
     let t = sc.intrinsics;
@@ -97,6 +112,51 @@ fn fguvs_end_to_end() {
     end_to_end("fguvs", Layout::General, 3, 1000, Some("kruppa8"));
 }
 
+/// Issue 6's literal bound (f, g within 1 %, u, v within 2 %) on captures around the object
+/// (`Layout::WideBaseline`, docs/calibrate.md §Accuracy and geometry), for fguv0 and ffuv0 on
+/// their own SM cameras and fguv0 on ffuv0's (whose prior it contains). There the reported
+/// `f_sd` is 0.3–0.8 %, and the bound held in 20 of 20 scenes for each (ignored study below).
+#[test]
+fn the_literal_bound_holds_on_wide_baseline_captures() {
+    for (solver, camera, seed) in [
+        ("fguv0", "fguv0", 1),
+        ("ffuv0", "ffuv0", 2),
+        ("fguv0", "ffuv0", 5),
+    ] {
+        assert!(
+            end_to_end_on(
+                solver,
+                camera,
+                Layout::WideBaseline,
+                seed,
+                1000,
+                Some("kruppa8")
+            ),
+            "{solver} on the {camera} camera, seed {seed}"
+        );
+    }
+}
+
+/// fguvs on the same captures of all three SM cameras (its prior holds for each): the
+/// estimate within `SD_BOUND` of its standard deviations and the consensus found. With a fifth
+/// free intrinsic its `f_sd` is ~0.5 %, so the literal bound is a 2-sd margin (it held in 19
+/// of 20 scenes). Seed 3 is a scene where the Kruppa-8 bootstrap converges to a wrong `K`
+/// (f ≈ 160) with a majority of inliers (116 of 200) but only 0.84 of the epipolar
+/// consensus: it must not anchor the samples, and the focal sweep gives the right model.
+#[test]
+fn fguvs_on_wide_baseline_captures() {
+    for (camera, seed) in [("fguvs", 3), ("fguv0", 4), ("ffuv0", 6)] {
+        end_to_end_on(
+            "fguvs",
+            camera,
+            Layout::WideBaseline,
+            seed,
+            1000,
+            Some("kruppa8"),
+        );
+    }
+}
+
 #[test]
 #[ignore = "long: fguv0 full solves (~20 s each on 2 cores) until the first model"]
 fn fguv0_end_to_end_without_bootstrap() {
@@ -138,10 +198,21 @@ fn fguv0_end_to_end_in_kruppas_degenerate_configuration_without_bootstrap() {
 #[test]
 #[ignore = "long: 60 calibrations, ~20 min on 2 cores (one scene needs 24 full fguv0 solves)"]
 fn twenty_scenes_per_solver() {
+    twenty_scenes(Layout::General);
+}
+
+/// The same on wide-baseline captures (docs/calibrate.md §Accuracy and geometry).
+#[test]
+#[ignore = "long: 60 calibrations"]
+fn twenty_wide_baseline_scenes_per_solver() {
+    twenty_scenes(Layout::WideBaseline);
+}
+
+fn twenty_scenes(layout: Layout) {
     for solver in ["fguv0", "ffuv0", "fguvs"] {
         let held = (10..30)
-            .filter(|&seed| end_to_end(solver, Layout::General, seed, 1000, Some("kruppa8")))
+            .filter(|&seed| end_to_end(solver, layout, seed, 1000, Some("kruppa8")))
             .count();
-        eprintln!("{solver}: the 1 % / 2 % bound holds in {held} of 20 scenes");
+        eprintln!("{solver} {layout:?}: the 1 % / 2 % bound holds in {held} of 20 scenes");
     }
 }

@@ -189,9 +189,64 @@ fn after_the_first_model_samples_are_anchored_and_an_initial_model_anchors_them_
     );
     // From an initial model: no full solve at all, and the truth's inliers are found.
     let s = solver(&p);
-    let est = estimate_from(&p.tracks, &s, Some(&p.truth), &RansacOptions::default()).unwrap();
+    let est = estimate_from(
+        &p.tracks,
+        &s,
+        std::slice::from_ref(&p.truth),
+        &RansacOptions::default(),
+    )
+    .unwrap();
     assert_eq!(s.full.load(Relaxed), 0);
     assert_eq!(est.anchored_samples, est.samples);
     let found: HashSet<usize> = est.inliers.iter().copied().collect();
     assert!(found.is_disjoint(&p.outlier_set) && found.len() >= 135);
+}
+
+#[test]
+fn the_epipolar_consensus_holds_the_true_inliers_and_no_outliers() {
+    for seed in [42, 7] {
+        let p = problem(200, 0.3, 1.0, seed);
+        let c = consensus::epipolar_consensus(&p.tracks, &RansacOptions::default());
+        let hits = c.iter().filter(|i| !p.outlier_set.contains(i)).count();
+        // χ²₃(0.99) loses ~1 % of the 140 true inliers; a random track satisfies three
+        // epipolar constraints rarely.
+        assert!(hits >= 135, "{hits} of 140 true inliers");
+        assert!(c.len() - hits <= 2, "{} outliers", c.len() - hits);
+    }
+    assert!(consensus::epipolar_consensus(
+        &problem(7, 0.0, 1.0, 1).tracks,
+        &RansacOptions::default()
+    )
+    .is_empty());
+}
+
+#[test]
+fn sampson_errors_vanish_on_exact_tracks_and_match_the_triangulated_error_when_noisy() {
+    use crate::kruppa::six_point::fundamental_of_cameras;
+    let exact = problem(140, 0.0, 0.0, 3);
+    let c = &exact.truth;
+    let p = |i: usize| {
+        let rc = -(c.r[i] * c.c[i]);
+        c.k * nalgebra::Matrix3x4::from_columns(&[
+            c.r[i].column(0).into_owned(),
+            c.r[i].column(1).into_owned(),
+            c.r[i].column(2).into_owned(),
+            rc,
+        ])
+    };
+    let f = [(0, 1), (0, 2), (1, 2)].map(|(i, j)| fundamental_of_cameras(&p(i), &p(j)));
+    for t in &exact.tracks {
+        assert!(consensus::sampson_error(&f, t) < 1e-12);
+    }
+    // With noise both errors are ≈ χ²₃ σ² to first order; their means over 140 tracks agree.
+    let noisy = problem(140, 0.0, 1.0, 3);
+    let tri = Triangulator::new(&noisy.truth).unwrap();
+    let mean = |e: &dyn Fn(&Track) -> f64| noisy.tracks.iter().map(e).sum::<f64>() / 140.0;
+    let sampson = mean(&|t| consensus::sampson_error(&f, t));
+    let triangulated = mean(&|t| tri.triangulate(t).unwrap().squared_error());
+    assert!(
+        (sampson / triangulated - 1.0).abs() < 0.15,
+        "{sampson} vs {triangulated}"
+    );
+    assert!((1.5..6.0).contains(&triangulated), "{triangulated}");
 }
