@@ -176,11 +176,11 @@ fn ffuv0_end_to_end_in_kruppas_degenerate_configuration() {
     end_to_end("ffuv0", Layout::KruppaDegenerate, 5, 1000, Some("kruppa8"));
 }
 
-/// Here the Kruppa-8 bootstrap gives no model with half the tracks as inliers, so the first
-/// trusted model comes from fguvs's full solves (~25 s each): over 100 s, not in the default
-/// suite.
+/// Here the Kruppa-8 bootstrap gives no model with half the tracks as inliers. Until session
+/// 13 the first trusted model came from fguvs's full solves (~25 s each, over 100 s); the
+/// focal sweep (docs/calibrate.md §First models) now gives it, and every sample is anchored
+/// (14 s).
 #[test]
-#[ignore = "long: fguvs full solves (~25 s each on 2 cores) until a trusted model"]
 fn fguvs_end_to_end_in_kruppas_degenerate_configuration() {
     end_to_end("fguvs", Layout::KruppaDegenerate, 6, 1000, Some("kruppa8"));
 }
