@@ -176,11 +176,13 @@ fn focal_sweep(tracks: &Tracks, consensus: &[usize]) -> Result<Vec<Candidate>, E
 
 /// The first models of `solver` (docs/calibrate.md §First models), each named: the robust
 /// estimate of [`Options::bootstrap`] (with the same RANSAC options) and the
-/// [`focal_sweep`]. None where the bootstrap is off or does not apply (too few tracks, a
-/// solver without anchored samples). Only an unknown bootstrap name is an error.
+/// [`focal_sweep`] on the epipolar `consensus`. None where the bootstrap is off or does not
+/// apply (too few tracks, a solver without anchored samples). Only an unknown bootstrap name
+/// is an error.
 fn first_models(
     tracks: &Tracks,
     solver: &dyn MinimalSolver,
+    consensus: &[usize],
     opts: &Options,
 ) -> Result<Vec<(String, Candidate)>, Error> {
     let Some(name) = opts.bootstrap.as_deref() else {
@@ -196,8 +198,7 @@ fn first_models(
             .map(|e| (name.to_string(), e.refinement.cameras))
             .into_iter()
             .collect();
-    let consensus = epipolar_consensus(&tracks.tracks, &opts.ransac);
-    for c in focal_sweep(tracks, &consensus)? {
+    for c in focal_sweep(tracks, consensus)? {
         models.push((FOCAL_SWEEP.to_string(), c));
     }
     Ok(models)
@@ -211,9 +212,16 @@ pub fn calibrate_with(
     opts: &Options,
 ) -> Result<Calibration, Error> {
     tracks.require(solver.sample_size(), solver.name())?;
-    let first = first_models(tracks, solver, opts)?;
+    let consensus = epipolar_consensus(&tracks.tracks, &opts.ransac);
+    let first = first_models(tracks, solver, &consensus, opts)?;
     let models: Vec<Candidate> = first.iter().map(|(_, c)| c.clone()).collect();
-    let est = estimate_from(&tracks.tracks, solver, &models, &opts.ransac)?;
+    let est = estimate_from(
+        &tracks.tracks,
+        solver,
+        &models,
+        Some(&consensus),
+        &opts.ransac,
+    )?;
     let r = &est.refinement;
     let n = tracks.tracks.len();
     let [f, g, u, v, s] = r.intrinsics;

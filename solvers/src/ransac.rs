@@ -88,14 +88,13 @@ pub struct RansacOptions {
     pub anchor_inlier_ratio: f64,
     /// The share of the epipolar consensus ([`consensus::epipolar_consensus`]) a model's
     /// inliers must reach before it anchors samples: the right `K` explains nearly all of the
-    /// consensus (measured: 0.97–1.0), a wrong one with a majority of inliers does not (the
-    /// Kruppa-8 bootstrap of a near-degenerate scene: 0.85). Default
-    /// [`CONSENSUS_SHARE`] (docs/calibrate.md §Epipolar consensus).
+    /// consensus (measured: 0.95–1.0), a wrong one with a majority of inliers does not (wrong
+    /// Kruppa-8 models: 0.17–0.86). Default [`CONSENSUS_SHARE`] (docs/calibrate.md §First
+    /// models and the epipolar consensus).
     pub anchor_consensus_share: f64,
 }
 
-/// Default [`RansacOptions::anchor_consensus_share`], also the share below which a
-/// calibration is reported as explaining too little (`calibrate`).
+/// Default [`RansacOptions::anchor_consensus_share`].
 pub const CONSENSUS_SHARE: f64 = 0.9;
 
 impl Default for RansacOptions {
@@ -153,8 +152,6 @@ pub struct Estimate {
     pub samples: usize,
     /// Of those, the samples solved by [`MinimalSolver::solve_near`].
     pub anchored_samples: usize,
-    /// Size of the epipolar consensus of the tracks ([`consensus::epipolar_consensus`]).
-    pub consensus: usize,
     /// Index of the initial model ([`estimate_from`]) that was the first model, if any.
     pub initial: Option<usize>,
 }
@@ -240,18 +237,20 @@ pub fn estimate(
     solver: &dyn MinimalSolver,
     opts: &RansacOptions,
 ) -> Result<Estimate, Error> {
-    estimate_from(tracks, solver, &[], opts)
+    estimate_from(tracks, solver, &[], None, opts)
 }
 
 /// [`estimate`] starting from the models `initial` (e.g. the estimate of a cheaper solver),
 /// each scored and locally optimised under the solver's prior before the first sample; the
 /// best is the first model, and when it is trusted ([`RansacOptions::anchor_inlier_ratio`],
 /// [`RansacOptions::anchor_consensus_share`]) every sample is an anchored solve
-/// ([`RansacOptions::anchored`]).
+/// ([`RansacOptions::anchored`]). `consensus`: the tracks' epipolar consensus if the caller
+/// has it, else it is computed here.
 pub fn estimate_from(
     tracks: &[Track],
     solver: &dyn MinimalSolver,
     initial: &[Candidate],
+    consensus: Option<&[usize]>,
     opts: &RansacOptions,
 ) -> Result<Estimate, Error> {
     opts.check()?;
@@ -265,7 +264,10 @@ pub fn estimate_from(
     let prior = solver.prior();
     let tau2 = opts.threshold2();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    let consensus = consensus::epipolar_consensus(tracks, opts).len();
+    let consensus = consensus.map_or_else(
+        || consensus::epipolar_consensus(tracks, opts).len(),
+        <[usize]>::len,
+    );
     // Whether a model with `count` inliers may anchor samples (RansacOptions::anchored).
     let trusted = |count: usize| {
         count as f64 >= opts.anchor_inlier_ratio * n as f64
@@ -367,7 +369,6 @@ pub fn estimate_from(
         refinement,
         inliers: idx,
         samples: drawn,
-        consensus,
         initial: first,
         anchored_samples: anchored,
     })

@@ -15,9 +15,9 @@
 //! - [`Layout::WideBaseline`]: a capture that walks around the object: cameras 2 and 3 are
 //!   `45°–60°` around `O` from camera 1, about horizontal axes `75°–105°` apart (one view
 //!   from the side, one from above or below, say), at `0.7–1.1` times camera 1's distance from
-//!   `O`, each looking at `O` displaced by up to ±1 per axis, rolled by up to ±10°. Here three views
-//!   determine K to a fraction of a percent at σ = 1 px (docs/calibrate.md §Accuracy and
-//!   geometry).
+//!   `O`, each looking at `O` displaced by up to ±1 per axis, rolled by up to ±10°. Here
+//!   three views determine K to a fraction of a percent at σ = 1 px (docs/calibrate.md
+//!   §Accuracy and geometry).
 //! - [`Layout::KruppaDegenerate`]: the degenerate configuration of the Kruppa equations: all
 //!   optical centres on the sphere of radius `D` about `O` (camera 1 at the origin is on it)
 //!   and every optical axis through `O`. Cameras 2 and 3 are `10°–25°` around the sphere from
@@ -133,9 +133,13 @@ fn roll(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
     Rotation3::from_axis_angle(&Vector3::z_axis(), angle).matrix() * r
 }
 
-fn unit_in_plane_xy<R: Rng + ?Sized>(rng: &mut R) -> Unit<Vector3<f64>> {
-    let phi: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+/// The horizontal unit vector at angle `phi` from `x`.
+fn horizontal_axis(phi: f64) -> Unit<Vector3<f64>> {
     Unit::new_unchecked(Vector3::new(phi.cos(), phi.sin(), 0.0))
+}
+
+fn unit_in_plane_xy<R: Rng + ?Sized>(rng: &mut R) -> Unit<Vector3<f64>> {
+    horizontal_axis(rng.gen_range(0.0..std::f64::consts::TAU))
 }
 
 /// Up to ±1 per axis.
@@ -176,10 +180,9 @@ fn cameras<R: Rng + ?Sized>(layout: Layout, rng: &mut R) -> [Pose; 3] {
                     Some(first) => first + rng.gen_range(75f64..105.0).to_radians(),
                 };
                 axis_angle = Some(phi);
-                let axis = Unit::new_unchecked(Vector3::new(phi.cos(), phi.sin(), 0.0));
                 let angle = rng.gen_range(45f64..60.0).to_radians();
-                let c =
-                    o + Rotation3::from_axis_angle(&axis, angle) * (-o) * rng.gen_range(0.7..1.1);
+                let rot = Rotation3::from_axis_angle(&horizontal_axis(phi), angle);
+                let c = o + rot * (-o) * rng.gen_range(0.7..1.1);
                 (c, o + jitter(rng))
             }
             Layout::KruppaDegenerate => {

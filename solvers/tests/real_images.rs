@@ -16,7 +16,9 @@ fn chessboard() -> Tracks {
 /// Hartley's normalising similarity: centroid to the origin, mean distance √2.
 fn normalising(x: &[[f64; 2]]) -> Matrix3<f64> {
     let n = x.len() as f64;
-    let (cx, cy) = x.iter().fold((0.0, 0.0), |(a, b), p| (a + p[0] / n, b + p[1] / n));
+    let (cx, cy) = x
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p[0] / n, b + p[1] / n));
     let d = x.iter().map(|p| (p[0] - cx).hypot(p[1] - cy)).sum::<f64>() / n;
     let s = 2f64.sqrt() / d;
     Matrix3::new(s, 0.0, -s * cx, 0.0, s, -s * cy, 0.0, 0.0, 1.0)
@@ -68,7 +70,10 @@ fn the_real_chessboard_views_are_planar() {
     let view = |v: usize| t.tracks.iter().map(|p| p[v]).collect::<Vec<_>>();
     for (i, j) in [(0, 1), (0, 2), (1, 2)] {
         let e = homography_error(&view(i), &view(j));
-        assert!(e < 2.0, "views {i}, {j}: mean homography transfer error {e} px");
+        assert!(
+            e < 2.0,
+            "views {i}, {j}: mean homography transfer error {e} px"
+        );
     }
     let cal = calibrate(&t, &Options::default()).unwrap();
     assert!(cal.parallax_px > 20.0, "parallax {} px", cal.parallax_px);

@@ -341,19 +341,18 @@ fn third_view(
     best
 }
 
-/// The cameras of one calibration `K` of a problem, in the frame of camera 1 with
-/// `‖C₂‖ = 1`: [`second_view`] from `E₁₂ = Kᵀ F₁₂ K`, then [`third_view`] from `E₁₃` (pixel
-/// `F = Nᵀ F̃ N` for the normalised `F̃`). `None` when no factorisation puts a track in front
-/// of the cameras.
 /// The three cameras of the calibration `k` on `tracks` (at least eight, all inliers): the
-/// fundamental matrices by the eight-point algorithm ([`super::kruppa8`]), their essential
-/// matrices `Kᵀ F K` and the factorisations with most tracks in front. `None` where the tracks
-/// or `k` are degenerate.
+/// fundamental matrices by the eight-point algorithm ([`super::kruppa8`]), then [`cameras`].
+/// `None` where the tracks or `k` are degenerate.
 pub fn cameras_of_calibration(k: &Matrix3<f64>, tracks: &[Track]) -> Option<Candidate> {
     let problem = super::kruppa8(tracks).ok()?.pop()?;
     cameras(&problem, k, tracks)
 }
 
+/// The cameras of one calibration `K` of a problem, in the frame of camera 1 with
+/// `‖C₂‖ = 1`: [`second_view`] from `E₁₂ = Kᵀ F₁₂ K`, then [`third_view`] from `E₁₃` (pixel
+/// `F = Nᵀ F̃ N` for the normalised `F̃`). `None` when no factorisation puts a track in front
+/// of the cameras.
 fn cameras(problem: &KruppaProblem, k: &Matrix3<f64>, tracks: &[Track]) -> Option<Candidate> {
     let k_inv = k.try_inverse()?;
     let y = rays(&k_inv, tracks);

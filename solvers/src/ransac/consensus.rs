@@ -1,4 +1,5 @@
-//! The epipolar consensus of a triplet (docs/calibrate.md §Epipolar consensus): the largest set
+//! The epipolar consensus of a triplet (docs/calibrate.md §First models and the
+//! epipolar consensus): the largest set
 //! of tracks consistent with one fundamental matrix per pair of views, found by LO-RANSAC over
 //! Hartley's eight-point algorithm. It needs no intrinsics, so it bounds what a calibrated
 //! model can explain: the right `K` (with its poses) is projectively equivalent to the

@@ -193,6 +193,7 @@ fn after_the_first_model_samples_are_anchored_and_an_initial_model_anchors_them_
         &p.tracks,
         &s,
         std::slice::from_ref(&p.truth),
+        None,
         &RansacOptions::default(),
     )
     .unwrap();
