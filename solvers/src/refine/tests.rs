@@ -58,30 +58,47 @@ fn prior_is_respected() {
 /// The reported standard deviations match the spread of the estimates over noise draws.
 #[test]
 fn covariance_matches_monte_carlo_spread() {
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let scene = test_scene::general(&mut rng, 50, K_ZERO_SKEW);
+    assert_covariance_matches_spread(Prior::Fguv0, K_ZERO_SKEW, 11);
+}
+
+/// The same with a free skew (fguvs): five intrinsics, whose standard deviations are what
+/// bound the accuracy of a calibration (docs/calibrate.md §Accuracy and geometry).
+#[test]
+fn covariance_matches_monte_carlo_spread_with_free_skew() {
+    assert_covariance_matches_spread(Prior::Fguvs, [330.0, 310.0, 300.0, 250.0, 10.0], 12);
+}
+
+/// Over 60 draws of 1 px noise on one scene of 50 points, refined under `prior` from the
+/// truth: the estimated σ is within 10 % of 1 px, and the empirical spread of every free
+/// intrinsic within a factor 1.5 of the mean reported standard deviation (the sampling error
+/// of an sd from 60 draws is ~9 %).
+fn assert_covariance_matches_spread(prior: Prior, k: [f64; 5], seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let scene = test_scene::general(&mut rng, 50, k);
     let draws = 60;
     let mut estimates = Vec::new();
-    let mut reported = [0.0; 4];
+    let mut reported = [0.0; 5];
     let mut sigma = 0.0;
     for _ in 0..draws {
         let noisy = test_scene::noisy(&scene.tracks, 1.0, &mut rng);
-        let r = refine(&noisy, &scene.cams, Prior::Fguv0, 100).unwrap();
-        assert!(r.converged);
+        let r = refine(&noisy, &scene.cams, prior, 100).unwrap();
+        assert!(r.converged, "{}", prior.name());
         estimates.push(r.intrinsics);
         for (acc, sd) in reported.iter_mut().zip(r.intrinsics_sd) {
             *acc += sd.unwrap() / draws as f64;
         }
         sigma += r.sigma_px / draws as f64;
     }
-    assert!((sigma - 1.0).abs() < 0.1, "σ̂ = {sigma}");
-    for j in 0..4 {
+    assert!((sigma - 1.0).abs() < 0.1, "{}: σ̂ = {sigma}", prior.name());
+    // For fguv0 and fguvs the free intrinsics are the first `free()` of (f, g, u, v, s).
+    for j in 0..prior.free() {
         let mean = estimates.iter().map(|e| e[j]).sum::<f64>() / draws as f64;
         let var = estimates.iter().map(|e| (e[j] - mean).powi(2)).sum::<f64>() / (draws - 1) as f64;
         let ratio = var.sqrt() / reported[j];
         assert!(
             (1.0 / 1.5..1.5).contains(&ratio),
-            "intrinsic {j}: empirical sd {} vs reported {}",
+            "{}: intrinsic {j}: empirical sd {} vs reported {}",
+            prior.name(),
             var.sqrt(),
             reported[j]
         );
