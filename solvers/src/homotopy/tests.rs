@@ -533,3 +533,31 @@ fn a_path_through_infinity_is_tracked_in_projective_coordinates() {
         "the affine attempts count: {r:?}"
     );
 }
+
+/// The predictor error target after a step (docs/homotopy.md §Step size): an estimate of `ω`
+/// sets it to `θ/ω̂` (capped), an upper bound may only raise it, nothing known relaxes it
+/// towards the cap, and `θ = 0` means the cap.
+#[test]
+fn the_error_target_falls_only_on_an_estimate_of_omega() {
+    use super::tracker::{Omega, TARGET_RELAXATION};
+    let (cap, theta) = (1e-3, 0.1);
+    // A floor reading at δ₀ = 1e-7 (ω̂ = 2e6) leaves the target alone; an estimate lowers it.
+    assert_eq!(Omega::AtMost(2e6).next_target(1e-4, cap, theta), 1e-4);
+    assert_eq!(
+        Omega::Estimate(2e6).next_target(1e-4, cap, theta),
+        theta / 2e6
+    );
+    // A smaller bound raises it, up to the cap.
+    assert_eq!(
+        Omega::AtMost(1e3).next_target(1e-6, cap, theta),
+        theta / 1e3
+    );
+    assert_eq!(Omega::AtMost(1.0).next_target(1e-6, cap, theta), cap);
+    // Nothing known: the target grows by the relaxation factor, up to the cap.
+    assert_eq!(
+        Omega::Unknown.next_target(2e-8, cap, theta),
+        2e-8 * TARGET_RELAXATION
+    );
+    assert_eq!(Omega::Unknown.next_target(8e-4, cap, theta), cap);
+    assert_eq!(Omega::Estimate(2e6).next_target(1e-4, cap, 0.0), cap);
+}

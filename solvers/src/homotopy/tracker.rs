@@ -9,9 +9,9 @@
 //! later correction is at most [`CONTRACTION`] times the previous one. This is the a-posteriori
 //! form of the criterion of Timme (2021) §3: a prediction inside the region of quadratic Newton
 //! convergence of the right path cannot be attracted to another path. The next step size aims
-//! `δ₀` at the target `min(cap, θ/ω̂)` ([`NEWTON_THETA`]; cap [`PREDICTOR_ERROR_TARGET`], or
-//! [`RK4_TARGET_CAP`] for RK4) with the error model of the predictor (`h⁴` for Padé(2, 1), `h⁵`
-//! for RK4). All norms are weighted per component: `max_j |v_j| / max(1, |x_j|)`.
+//! `δ₀` at the target `min(cap, θ/ω̂)` where the corrector estimated `ω` ([`Omega`],
+//! [`NEWTON_THETA`]; cap [`PREDICTOR_ERROR_TARGET`], or [`RK4_TARGET_CAP`] for RK4) with the
+//! error model of the predictor (`h⁴` for Padé(2, 1), `h⁵` for RK4). All norms are weighted per component: `max_j |v_j| / max(1, |x_j|)`.
 
 use super::endgame;
 use super::linear::{abs1, lu_factor, lu_solve};
@@ -63,6 +63,13 @@ pub const NEWTON_THETA: f64 = 0.1;
 /// with RK4 at 1e-3, and session 4 found 1280 "solutions" instead of 640 on `11000` M = 3 with
 /// RK4 at the Padé cap 1e-3; at 1e-4 (session 3's fixed target) both are right.
 pub const RK4_TARGET_CAP: f64 = 1e-4;
+/// Factor by which the predictor error target relaxes towards its cap after a step whose
+/// corrector measured nothing about `ω` ([`Omega::Unknown`]: the first correction was within
+/// [`CORRECTOR_TOL`]). The step size grows at most 2× per step anyway, so this only undoes a
+/// target that an earlier near-collision had lowered, over a few steps. Measured on three
+/// noiseless SM fguv0 scenes: doubling, resetting to the cap and no relaxation gave 315, 313
+/// and 318 steps per path (docs/homotopy.md §Step size).
+pub const TARGET_RELAXATION: f64 = 2.0;
 /// The target before the first `ω̂` of a path is known (with `newton_theta > 0`): session 3's
 /// fixed, safe target.
 pub const FIRST_TARGET: f64 = 1e-4;
@@ -296,11 +303,46 @@ pub(crate) fn rel_norm(v: &[C64], x: &[C64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// What a converged corrector tells about Newton's constant `ω` (`‖δ₁‖ ≤ ω‖δ₀‖²/2`, Timme
+/// 2021 §3), from its first two corrections `δ₀, δ₁` (relative sizes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Omega {
+    /// The first correction was already within [`CORRECTOR_TOL`]: no second one, nothing known.
+    Unknown,
+    /// The second correction was within the tolerance, so it may be the rounding floor of the
+    /// residual rather than Newton's quadratic term: `ω̂ = 2‖δ₁‖/‖δ₀‖²` only bounds `ω` from
+    /// above (at `δ₀ = 1e-7` a floor of `1e-8` reads as `ω̂ = 2e6`).
+    AtMost(f64),
+    /// A third correction was needed: `‖δ₁‖` above the tolerance is Newton's quadratic term,
+    /// and `ω̂ = 2‖δ₁‖/‖δ₀‖²` estimates `ω`.
+    Estimate(f64),
+}
+
+impl Omega {
+    /// The predictor error target after this step, from the one in force: `min(cap, θ/ω̂)`
+    /// for an estimate; an upper bound may raise the target to `θ/ω̂` but never lower it; with
+    /// nothing known the target relaxes by [`TARGET_RELAXATION`] towards the cap. Until
+    /// session 14 every `ω̂` set the target and an unknown one left it alone: one floor reading
+    /// at `δ₀ ≈ 1e-7` pinned the target at `2e-8` for the rest of the path, since steps aimed
+    /// there converge in one correction and measure nothing again (docs/homotopy.md §Step
+    /// size).
+    pub(crate) fn next_target(self, target: f64, cap: f64, theta: f64) -> f64 {
+        if theta <= 0.0 {
+            return cap;
+        }
+        match self {
+            Omega::Estimate(w) => cap.min(theta / w),
+            Omega::AtMost(w) => cap.min(target.max(theta / w)),
+            Omega::Unknown => cap.min(TARGET_RELAXATION * target),
+        }
+    }
+}
+
 /// Outcome of the Newton corrector.
 pub(crate) enum Correction {
-    /// Converged; the relative size of the first correction (the predictor error) and, when a
-    /// second correction was computed, `ω̂ = 2‖δ₁‖/‖δ₀‖²` (Newton's `‖δ₁‖ ≤ ω‖δ₀‖²/2`).
-    Converged { first: f64, omega: Option<f64> },
+    /// Converged; the relative size of the first correction (the predictor error) and what the
+    /// corrections tell about `ω`.
+    Converged { first: f64, omega: Omega },
     /// Rejected; the relative size of the first correction (∞ if it was not computed), and
     /// whether Newton *stalled*: the first correction was within bounds but a later one did not
     /// contract (the rounding floor of an f64 residual, or a near-singular point).
@@ -358,7 +400,13 @@ pub(crate) fn correct<S: System + ?Sized>(
             second = d;
         }
         if d <= opts.corrector_tol {
-            let omega = (second.is_finite() && first > 0.0).then(|| 2.0 * second / (first * first));
+            let omega = if !second.is_finite() {
+                Omega::Unknown
+            } else if second <= opts.corrector_tol {
+                Omega::AtMost(2.0 * second / (first * first))
+            } else {
+                Omega::Estimate(2.0 * second / (first * first))
+            };
             return Correction::Converged { first, omega };
         }
         prev = d;
@@ -432,9 +480,7 @@ pub(crate) fn step_loop<S: System + ?Sized>(
         match outcome {
             Correction::Converged { first, omega } => {
                 counters.steps += 1;
-                if let Some(w) = omega.filter(|w| *w > 0.0 && opts.newton_theta > 0.0) {
-                    target = cap.min(opts.newton_theta / w);
-                }
+                target = omega.next_target(target, cap, opts.newton_theta);
                 t = t_next;
                 ws.x.copy_from_slice(&ws.xs);
                 k1_ready = false;
