@@ -279,12 +279,12 @@ pub fn estimate_from(
     let improved_initial = initial
         .iter()
         .enumerate()
-        .filter_map(|(i, c)| score(c, tracks, tau2).map(|sc| (i, (sc, c.clone()))))
-        .map(|(i, start)| {
-            (
+        .filter_map(|(i, c)| {
+            let start = (score(c, tracks, tau2)?, c.clone());
+            Some((
                 i,
                 local_optimisation(tracks, prior, start, tau2, opts.lo_steps),
-            )
+            ))
         })
         .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0));
     let first = improved_initial.as_ref().map(|(i, _)| *i);

@@ -5,32 +5,21 @@
 //!
 //! `cargo run --release -p autocal-tests --example path_failures -- start-data/fguv0.ron`
 //!
-//! Knobs (environment): `MS` = max steps per attempt (default 2000), `PT` = predictor error
-//! target cap (default `PREDICTOR_ERROR_TARGET`, max error 10×), `PRED=rk4` = the Runge–Kutta predictor instead of
-//! Padé, `THETA` = Newton-contraction bound of the target (`TrackerOptions::newton_theta`),
-//! `CT` = corrector tolerance, `MI` = corrector iterations, `BEND=0` = re-runs along the same
-//! path (default 1: a new bend), `DETOUR=0` = no re-runs through complex `t` and no repair
-//! (default 1, as `solvers::online` does), `RETRIES` = re-runs of a failed path (default `RETRIES`), `MOVE=s` = first move the start system to a random
-//! complex node of modulus ~s, `NPATHS=n` = only the first `n` start solutions, `PATH_ONLY=i` =
-//! only start solution `i`.
+//! Knobs (environment): the tracker knobs of [`autocal_tests::tracker_knobs`] (`MS`, `PT`,
+//! `THETA`, `CT`, `MI`, `MAXSTEP`, `RETRIES`, `BEND`, `DETOUR`, `PRED`; defaults: the online
+//! solvers' options), `MOVE=s` = first move the start system to a random complex node of
+//! modulus ~s, `NPATHS=n` = only the first `n` start solutions, `PATH_ONLY=i` = only start
+//! solution `i`.
+use autocal_tests::{knob, tracker_knobs};
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
 use solver_gen::formulation::Formulation;
 use solvers::generated::{ffuv0, fguv0, fguvs};
 use solvers::homotopy::{
-    duplicates, repair_detours, track_all, ParameterPath, PathStatus, Predictor, System,
-    TrackerOptions,
+    duplicates, repair_detours, track_all, ParameterPath, PathStatus, System, TrackerOptions,
 };
 use solvers::start_data::StartData;
 use std::collections::BTreeMap;
-
-/// The environment variable `name` parsed, or `default`.
-fn knob<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::var(name)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
 
 /// The 10, 50, 90, 99 and 100 % quantiles of `values`.
 fn quantiles(mut values: Vec<f64>) -> String {
@@ -95,25 +84,12 @@ fn run<S: System>(sys: &S, data: StartData) {
     if let Ok(i) = std::env::var("PATH_ONLY") {
         sols = vec![sols[i.parse::<usize>().unwrap()].clone()];
     }
-    let defaults = TrackerOptions::default();
-    let target = knob("PT", defaults.predictor_error_target);
-    let opts = TrackerOptions {
-        max_steps: knob("MS", 2000),
-        predictor_error_target: target,
-        max_predictor_error: defaults.max_predictor_error / defaults.predictor_error_target
-            * target,
-        newton_theta: knob("THETA", TrackerOptions::default().newton_theta),
-        corrector_tol: knob("CT", TrackerOptions::default().corrector_tol),
-        max_corrector_iters: knob("MI", TrackerOptions::default().max_corrector_iters),
-        rerun_bend: knob("BEND", 1) == 1,
-        detour: knob("DETOUR", 1) == 1,
-        retries: knob("RETRIES", TrackerOptions::default().retries),
-        predictor: match std::env::var("PRED").as_deref() {
-            Ok("rk4") => Predictor::RungeKutta,
-            _ => Predictor::Pade,
-        },
+    // The online solvers' re-runs (`SolveOptions::default().tracker`) with the knobs applied.
+    let opts = tracker_knobs(TrackerOptions {
+        rerun_bend: true,
+        detour: true,
         ..TrackerOptions::default()
-    };
+    });
     if let Some(scale) = std::env::var("MOVE")
         .ok()
         .and_then(|s| s.parse::<f64>().ok())

@@ -7,43 +7,15 @@
 //! `cargo run --release -p autocal-tests --example scene_steps`
 //!
 //! Knobs (environment): `SEED0`, `SEED1` = the scene seeds `SEED0..SEED1` (default 0..3),
-//! `SIGMA` = pixel noise (default 0), `PT` = predictor error target cap (max error 10×),
-//! `THETA` = Newton-contraction bound of the target, `CT` = corrector tolerance, `MI` =
-//! corrector iterations, `MAXSTEP` = largest step in `t`, `NPATHS=n` = only the first `n` start
-//! solutions, `PATH_ONLY=i,j,…` = only these start solutions.
+//! `SIGMA` = pixel noise (default 0), the tracker knobs of [`autocal_tests::tracker_knobs`]
+//! (defaults: the online solvers' options), `NPATHS=n` = only the first `n` start solutions,
+//! `PATH_ONLY=i,j,…` = only these start solutions.
+use autocal_tests::{knob, tracker_knobs};
 use nalgebra::Point2;
 use rand::SeedableRng;
-use solvers::homotopy::TrackerOptions;
 use solvers::online::SolveOptions;
 use solvers::scene::{self, SceneConfig};
 use solvers::start_data::StartData;
-
-/// The environment variable `name` parsed, or `default`.
-fn knob<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::var(name)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
-
-/// The solve options of `autocal` with the tracker knobs applied.
-fn options() -> SolveOptions {
-    let d = TrackerOptions::default();
-    let base = SolveOptions::default();
-    let pt = knob("PT", d.predictor_error_target);
-    SolveOptions {
-        tracker: TrackerOptions {
-            predictor_error_target: pt,
-            max_predictor_error: d.max_predictor_error / d.predictor_error_target * pt,
-            newton_theta: knob("THETA", d.newton_theta),
-            corrector_tol: knob("CT", d.corrector_tol),
-            max_corrector_iters: knob("MI", d.max_corrector_iters),
-            max_step: knob("MAXSTEP", d.max_step),
-            ..base.tracker.clone()
-        },
-        ..base
-    }
-}
 
 fn main() {
     let mut data = StartData::load(std::path::Path::new("start-data/fguv0.ron"))
@@ -56,7 +28,11 @@ fn main() {
     let solver = solvers::fguv0::solver()
         .and_then(|s| s.with_start_data(&data))
         .unwrap();
-    let opts = options();
+    let base = SolveOptions::default();
+    let opts = SolveOptions {
+        tracker: tracker_knobs(base.tracker.clone()),
+        ..base
+    };
     let (mut steps, mut rejected, mut paths, mut distinct, mut failed) = (0, 0, 0, 0, 0);
     let clock = std::time::Instant::now();
     for seed in knob("SEED0", 0u64)..knob("SEED1", 3u64) {

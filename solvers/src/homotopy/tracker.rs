@@ -400,12 +400,13 @@ pub(crate) fn correct<S: System + ?Sized>(
             second = d;
         }
         if d <= opts.corrector_tol {
+            let w = 2.0 * second / (first * first);
             let omega = if !second.is_finite() {
                 Omega::Unknown
             } else if second <= opts.corrector_tol {
-                Omega::AtMost(2.0 * second / (first * first))
+                Omega::AtMost(w)
             } else {
-                Omega::Estimate(2.0 * second / (first * first))
+                Omega::Estimate(w)
             };
             return Correction::Converged { first, omega };
         }
