@@ -116,12 +116,16 @@ fn fguvs_end_to_end() {
 /// (`Layout::WideBaseline`, docs/calibrate.md §Accuracy and geometry), for fguv0 and ffuv0 on
 /// their own SM cameras and fguv0 on ffuv0's (whose prior it contains). There the reported
 /// `f_sd` is 0.3–0.8 %, and the bound held in 20 of 20 scenes for each (ignored study below).
+/// fguvs on its own camera is checked in scene 10 of that study: with a fifth free intrinsic
+/// the bound is a 1.2–2 sd event per intrinsic, so it holds in most scenes (19 of 20) but not
+/// in every one (docs/calibrate.md §Accuracy and geometry).
 #[test]
 fn the_literal_bound_holds_on_wide_baseline_captures() {
     for (solver, camera, seed) in [
         ("fguv0", "fguv0", 1),
         ("ffuv0", "ffuv0", 2),
         ("fguv0", "ffuv0", 5),
+        ("fguvs", "fguvs", 10),
     ] {
         assert!(
             end_to_end_on(
