@@ -45,11 +45,12 @@ pub struct InstanceResult {
     pub seconds: f64,
 }
 
-/// The random generator of instance `index` of `seed` (independent streams per instance).
-fn instance_rng(seed: u64, index: usize) -> ChaCha8Rng {
+/// Instance `index` of `seed` of `form`: a random real problem–solution pair drawn from its own
+/// generator (independent ChaCha8 streams per instance).
+pub fn instance(form: &Formulation, seed: u64, index: usize) -> synthetic::Pair<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(index as u64);
-    rng
+    synthetic::pair::<f64, _>(form, &mut rng)
 }
 
 /// Tracks every start solution of `starts` at `p0` to instance `index` of `seed` of `form`,
@@ -65,7 +66,7 @@ pub fn run_instance(
     opts: &TrackerOptions,
 ) -> Result<InstanceResult, HomotopyError> {
     let clock = std::time::Instant::now();
-    let pair = synthetic::pair::<f64, _>(form, &mut instance_rng(seed, index));
+    let pair = instance(form, seed, index);
     let p1: Vec<C64> = pair.p.iter().map(|&v| C64::new(v, 0.0)).collect();
     let truth: Vec<C64> = pair.x.iter().map(|&v| C64::new(v, 0.0)).collect();
     let path = ParameterPath::segment(p0.to_vec(), p1);

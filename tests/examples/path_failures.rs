@@ -9,11 +9,18 @@
 //! `THETA`, `CT`, `MI`, `MAXSTEP`, `RETRIES`, `BEND`, `DETOUR`, `PRED`; defaults: the online
 //! solvers' options), `MOVE=s` = first move the start system to a random complex node of
 //! modulus ~s, `NPATHS=n` = only the first `n` start solutions, `PATH_ONLY=i` = only start
-//! solution `i`.
+//! solution `i`, `INSTANCE=i` = one target only: instance `i` of seed 2024 (the default of
+//! `cargo xtask instances`: a real target with a known real solution, as a consistent scene
+//! gives), with the distance of the closest endpoint to its true solution; with `NOISE=σ` its
+//! parameters (normalised image coordinates) get Gaussian noise of that deviation first;
+//! `SHOW_X=1` prints the last point of every failed path.
 use autocal_tests::{knob, tracker_knobs};
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
 use solver_gen::formulation::Formulation;
+use solver_gen::instances;
+use solver_gen::monodromy::relative_distance;
 use solvers::generated::{ffuv0, fguv0, fguvs};
 use solvers::homotopy::{
     duplicates, repair_detours, track_all, ParameterPath, PathStatus, System, TrackerOptions,
@@ -50,25 +57,23 @@ fn main() {
         .nth(1)
         .expect("usage: path_failures FILE.ron");
     let data = StartData::load(std::path::Path::new(&path)).unwrap();
+    let form = Formulation::new(
+        data.prior.parse().unwrap(),
+        data.views,
+        data.parametrization.parse().unwrap(),
+        data.kept.clone(),
+    )
+    .unwrap();
     // The generated evaluator of the data's relaxation, or the interpreted formulation.
     match data.name.as_str() {
-        "ffuv0" => run(&ffuv0::DepthEquations, data),
-        "fguvs" => run(&fguvs::DepthEquations, data),
-        "fguv0" => run(&fguv0::DepthEquations, data),
-        _ => {
-            let form = Formulation::new(
-                data.prior.parse().unwrap(),
-                data.views,
-                data.parametrization.parse().unwrap(),
-                data.kept.clone(),
-            )
-            .unwrap();
-            run(&form, data)
-        }
+        "ffuv0" => run(&ffuv0::DepthEquations, &form, data),
+        "fguvs" => run(&fguvs::DepthEquations, &form, data),
+        "fguv0" => run(&fguv0::DepthEquations, &form, data),
+        _ => run(&form, &form, data),
     }
 }
 
-fn run<S: System>(sys: &S, data: StartData) {
+fn run<S: System>(sys: &S, form: &Formulation, data: StartData) {
     let track = |sols: &[Vec<C64>], p0: &[C64], p1: &[C64], opts: &TrackerOptions| {
         let path = ParameterPath::segment(p0.to_vec(), p1.to_vec());
         let mut res = track_all(sys, sols, &path, opts).unwrap();
@@ -85,11 +90,7 @@ fn run<S: System>(sys: &S, data: StartData) {
         sols = vec![sols[i.parse::<usize>().unwrap()].clone()];
     }
     // The online solvers' re-runs (`SolveOptions::default().tracker`) with the knobs applied.
-    let opts = tracker_knobs(TrackerOptions {
-        rerun_bend: true,
-        detour: true,
-        ..TrackerOptions::default()
-    });
+    let opts = tracker_knobs(solvers::online::SolveOptions::default().tracker);
     if let Some(scale) = std::env::var("MOVE")
         .ok()
         .and_then(|s| s.parse::<f64>().ok())
@@ -129,14 +130,30 @@ fn run<S: System>(sys: &S, data: StartData) {
         "start norms {}",
         quantiles(sols.iter().map(|x| max_norm(x)).collect())
     );
-    for kind in ["complex", "real"] {
-        let p1: Vec<C64> = p0
-            .iter()
-            .map(|_| match kind {
-                "complex" => C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)),
-                _ => C64::new(rng.gen_range(-1.0..1.0), 0.0),
-            })
-            .collect();
+    let instance = std::env::var("INSTANCE")
+        .ok()
+        .map(|i| instances::instance(form, 2024, i.parse().unwrap()));
+    let kinds: &[&str] = match instance {
+        Some(_) => &["instance"],
+        None => &["complex", "real"],
+    };
+    for &kind in kinds {
+        let p1: Vec<C64> = match &instance {
+            Some(pair) => {
+                let noise = knob("NOISE", 0.0);
+                pair.p
+                    .iter()
+                    .map(|&v| C64::new(v + noise * rng.sample::<f64, _>(StandardNormal), 0.0))
+                    .collect()
+            }
+            None => p0
+                .iter()
+                .map(|_| match kind {
+                    "complex" => C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)),
+                    _ => C64::new(rng.gen_range(-1.0..1.0), 0.0),
+                })
+                .collect(),
+        };
         let t = std::time::Instant::now();
         let res = track(&sols, &p0, &p1, &opts);
         let mut hist: BTreeMap<String, usize> = BTreeMap::new();
@@ -157,9 +174,20 @@ fn run<S: System>(sys: &S, data: StartData) {
             .map(|r| r.steps as f64)
             .collect();
         println!("  first-attempt successes, steps: {}", quantiles(first));
+        if let Some(pair) = &instance {
+            let truth: Vec<C64> = pair.x.iter().map(|&v| C64::new(v, 0.0)).collect();
+            let closest = res
+                .iter()
+                .filter(|r| r.status == PathStatus::Success)
+                .map(|r| relative_distance(&r.x, &truth))
+                .fold(f64::INFINITY, f64::min);
+            println!("  closest successful endpoint to the truth: {closest:.1e} (relative)");
+        }
+        let repeats = duplicates(&res).iter().filter(|&&d| d).count();
         println!(
-            "  successful endpoints an earlier path had reached (re-runs): {}",
-            duplicates(&res).iter().filter(|&&d| d).count()
+            "  successful endpoints an earlier path had reached (re-runs): {repeats}, \
+             distinct solutions: {}",
+            res.iter().filter(|r| r.is_success()).count() - repeats
         );
         let conds = res.iter().filter(|r| r.is_success()).map(|r| r.condition);
         println!("  end conditions: {}", quantiles(conds.collect()));
@@ -169,9 +197,25 @@ fn run<S: System>(sys: &S, data: StartData) {
             .filter(|(_, r)| r.status.is_failure())
         {
             println!(
-                "  failed path {i}: {:?} at t={:.4}, condition at the start {:.2e}",
-                r.status, r.t, at_start[i].condition
+                "  failed path {i}: {:?} at t={:.6}, steps={} rej={} attempts={} detour={} \
+                 |x|={:.1e}, condition at the start {:.2e}",
+                r.status,
+                r.t,
+                r.steps,
+                r.rejected,
+                r.attempts,
+                r.detour,
+                max_norm(&r.x),
+                at_start[i].condition
             );
+            if std::env::var_os("SHOW_X").is_some() {
+                println!(
+                    "    x = {:?}",
+                    r.x.iter()
+                        .map(|z| format!("{:.3e}{:+.3e}i", z.re, z.im))
+                        .collect::<Vec<_>>()
+                );
+            }
         }
         let mut shown: BTreeMap<String, usize> = BTreeMap::new();
         for r in res.iter().filter(|r| {
