@@ -6,7 +6,9 @@
 #
 # Each array task runs shard ${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT}. Shards are
 # independent and deterministic; results are one JSON file per class under $OUT, written
-# atomically, so a requeued or preempted task resumes where it stopped. Merge afterwards with
+# atomically, and a class in flight checkpoints to class_NNNNN.partial.ron after every batch
+# that found solutions, so a requeued or preempted task resumes where it stopped (losing at
+# most one batch). The log gets one progress line per class per minute. Merge afterwards with
 #   cargo xtask tables --merge "$OUT" --format markdown
 # See docs/cluster.md for the cost of each row.
 #SBATCH --job-name=autocal-tables

@@ -1,14 +1,16 @@
 //! `cargo xtask tables --counts` and `--merge`: certified solution counts of every minimal
 //! class, sharded and resumable (solver_gen::counts), and the merged Tables 1, 4 and 5.
 
+use crate::generate;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use solver_gen::counts::{self, Job, Outcome, Row, Shard};
 use solver_gen::enumeration;
 use solver_gen::formulation::{Formulation, Parametrization};
-use solver_gen::monodromy::MonodromyOptions;
+use solver_gen::monodromy::{MonodromyOptions, Progress, ProgressHook};
 use solver_gen::prior::Prior;
 use std::io::IsTerminal;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 /// Which rows a counts run takes.
 pub struct Selection {
@@ -57,6 +59,59 @@ pub fn jobs(sel: &Selection) -> Result<Vec<Job>, String> {
     Ok(out)
 }
 
+/// Seconds between two progress lines of a class in flight when stderr is not a terminal (a
+/// batch log): often enough to see a multi-hour class advance, rarely enough to stay short.
+const PROGRESS_INTERVAL: f64 = 60.0;
+
+/// The checkpoint of a class in flight, beside its result file (`class_00003.partial.ron`;
+/// the merge reads only `.json` files). Removed once the result is written.
+pub fn partial_path(job: &Job, root: &Path) -> PathBuf {
+    job.path(root).with_extension("partial.ron")
+}
+
+/// Where a class in flight reports: its checkpoint file and its progress hook.
+struct Hooks {
+    partial: PathBuf,
+    progress: ProgressHook,
+}
+
+/// A progress hook for `job`: the bar's message on a terminal, else a line on stderr at most
+/// every [`PROGRESS_INTERVAL`] seconds.
+fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
+    let (bar, terminal) = (bar.clone(), std::io::stderr().is_terminal());
+    let label = format!(
+        "table {} {} M={} class {}",
+        job.row.table,
+        job.row.prior.prior(),
+        job.row.views,
+        job.class
+    );
+    let clock = std::time::Instant::now();
+    let last = Mutex::new(f64::NEG_INFINITY);
+    Arc::new(move |p: &Progress| {
+        let line = format!(
+            "{label}: {} solutions at the base, {} at the node, {} paths ({} failed), {} loops, \
+             {:.0} s",
+            p.at_base,
+            p.at_node,
+            p.paths,
+            p.failed,
+            p.loops,
+            clock.elapsed().as_secs_f64()
+        );
+        if terminal {
+            bar.set_message(line);
+            return;
+        }
+        let now = clock.elapsed().as_secs_f64();
+        let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
+        if now - *last >= PROGRESS_INTERVAL {
+            *last = now;
+            eprintln!("{line}");
+        }
+    })
+}
+
 /// Monodromy of one class, certified by the trace test when `trace` (docs/homotopy.md).
 ///
 /// An uncertified run that lost paths gets a second graph: a fresh node and fresh edges
@@ -64,16 +119,47 @@ pub fn jobs(sel: &Selection) -> Result<Vec<Job>, String> {
 /// solutions that are ill-conditioned at one node (docs/tables/README.md: `11uv0` M = 2 lost 4
 /// of 48 this way); the count is the larger fibre of either graph, and the second graph's
 /// paths are added to the record.
-fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<Outcome, String> {
+///
+/// Without `trace`, the search saves its state after every batch that found new solutions to
+/// the class's checkpoint ([`partial_path`]), and a class with a checkpoint resumes from it
+/// (the same seed, so the same nodes; paths already tracked are tracked again, no solution is
+/// lost): an interrupted class loses at most one batch, not hours. A certified run starts
+/// afresh (the trace test needs the whole run's record), and writes no checkpoint.
+fn solve(
+    job: &Job,
+    seed: u64,
+    trace: bool,
+    stagnation_loops: usize,
+    hooks: Hooks,
+) -> Result<Outcome, String> {
     let prior = job.row.prior.prior();
     let form = Formulation::new(prior, job.row.views, job.row.param(), job.kept.clone())
         .map_err(|e| e.to_string())?;
+    let name = format!("{}_M{}_class{}", prior, job.row.views, job.class);
     let opts = MonodromyOptions {
         seed,
         stagnation_loops,
+        progress: Some(hooks.progress),
+        checkpoint: (!trace).then(|| {
+            generate::checkpointer(&form, &form.dropped_names(), seed, &name, &hooks.partial)
+        }),
         ..Default::default()
     };
-    let (result, report) = crate::generate::solve(&form, &opts, trace)?;
+    let (result, report) = if !trace && hooks.partial.exists() {
+        let saved = generate::load_start_data_of(&form, &hooks.partial)?;
+        eprintln!(
+            "{name}: resuming from {} ({} solutions)",
+            hooks.partial.display(),
+            saved.solution_count
+        );
+        let p0 = saved.start_parameters_c();
+        (
+            generate::extend(&form, &p0, &saved.solutions_c(), &opts)?,
+            None,
+        )
+    } else {
+        generate::solve(&form, &opts, trace)?
+    };
     let (mut solutions, mut paths, mut failed, mut conflicts) = (
         result.count(),
         result.paths_tracked,
@@ -85,7 +171,7 @@ fn solve(job: &Job, seed: u64, trace: bool, stagnation_loops: usize) -> Result<O
             seed: counts::second_seed(seed),
             ..opts
         };
-        let more = crate::generate::extend(&form, &result.parameters, &result.solutions, &second)?;
+        let more = generate::extend(&form, &result.parameters, &result.solutions, &second)?;
         solutions = solutions.max(more.count());
         paths += more.paths_tracked;
         failed += more.failed_paths;
@@ -129,8 +215,16 @@ pub fn run_counts(
         shard,
         out,
         seed,
-        |j, s| solve(j, s, trace, stagnation_loops),
+        |j, s| {
+            let hooks = Hooks {
+                partial: partial_path(j, out),
+                progress: progress_hook(j, &bar),
+            };
+            solve(j, s, trace, stagnation_loops, hooks)
+        },
         |done, total, job| {
+            // The result is written: its checkpoint has served.
+            let _ = std::fs::remove_file(partial_path(job, out));
             if first {
                 bar.set_length(total as u64);
                 first = false;

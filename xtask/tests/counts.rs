@@ -94,3 +94,52 @@ fn two_shard_processes_merge_to_one_process_and_a_killed_run_resumes() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// The checkpoints under `dir` (`class_*.partial.ron`).
+fn partials(dir: &Path) -> Vec<PathBuf> {
+    walk(dir)
+        .into_iter()
+        .filter(|p| p.to_string_lossy().ends_with(".partial.ron"))
+        .collect()
+}
+
+#[test]
+fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
+    // Table 1, 11000 M = 3: one class, 640 solutions, a few seconds.
+    let (reference, killed) = (tmp("whole"), tmp("in-flight"));
+    let m3 = ["--views", "3"];
+    assert!(counts(&reference, &m3).status().unwrap().success());
+    let expected = merged(&reference);
+    assert!(expected.contains("1,omega,11000,3,4,"), "{expected}");
+    assert!(
+        partials(&reference).is_empty(),
+        "a finished class keeps no checkpoint"
+    );
+
+    // Kill the run as soon as the class has saved a checkpoint, before its result.
+    let mut child = counts(&killed, &m3).spawn().unwrap();
+    let start = Instant::now();
+    while partials(&killed).is_empty() && start.elapsed() < Duration::from_secs(300) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(partials(&killed).len(), 1, "no checkpoint was written");
+    assert_eq!(files(&killed), 0, "the class finished before the kill");
+
+    let rerun = counts(&killed, &m3)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&rerun.stderr);
+    assert!(rerun.status.success(), "{log}");
+    assert!(log.contains("resuming from"), "{log}");
+    assert_eq!(merged(&killed), expected);
+    assert!(
+        partials(&killed).is_empty(),
+        "the checkpoint outlived its result"
+    );
+    for d in [reference, killed] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
