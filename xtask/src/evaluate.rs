@@ -7,6 +7,14 @@ use solvers::scene::{Layout, SceneConfig};
 use solvers::MinimalSolver;
 use std::path::PathBuf;
 
+/// The camera placements of `--layout` ([`Layout`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum LayoutArg {
+    General,
+    Wide,
+    Degenerate,
+}
+
 /// Arguments of `cargo xtask evaluate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -19,8 +27,14 @@ pub struct Args {
     /// Noise levels σ in pixels, comma-separated (default 0, 0.25, …, 2).
     #[arg(long, value_delimiter = ',')]
     sigma: Vec<f64>,
-    /// Kruppa's degenerate configuration (centres on a sphere, axes through its centre).
-    #[arg(long)]
+    /// Camera placement (`solvers::scene::Layout`): `general` (SM §11.4), `wide` (a capture
+    /// that walks around the object, cameras 2 and 3 45°–60° around it from camera 1) or
+    /// `degenerate` (Kruppa's degenerate configuration: centres on a sphere, axes through its
+    /// centre).
+    #[arg(long, value_enum, default_value_t = LayoutArg::General)]
+    layout: LayoutArg,
+    /// Shorthand for `--layout degenerate`.
+    #[arg(long, conflicts_with = "layout")]
     degenerate: bool,
     /// One camera (f = 330, g = 310, u = 300, v = 250, s = 10) for every solver (SM Fig. 7)
     /// instead of the camera matching each solver's prior (SM Fig. 8).
@@ -48,10 +62,10 @@ pub fn run(args: Args) -> Result<(), solvers::Error> {
         } else {
             args.sigma
         },
-        layout: if args.degenerate {
-            Layout::KruppaDegenerate
-        } else {
-            Layout::General
+        layout: match (args.degenerate, args.layout) {
+            (true, _) | (_, LayoutArg::Degenerate) => Layout::KruppaDegenerate,
+            (_, LayoutArg::Wide) => Layout::WideBaseline,
+            (_, LayoutArg::General) => Layout::General,
         },
         intrinsics: if args.common_intrinsics {
             Intrinsics::Common(SceneConfig::paper("fguvs").expect("known prior").intrinsics)
