@@ -17,7 +17,8 @@ pub fn knob<T: std::str::FromStr>(name: &str, default: T) -> T {
 /// scales with it), `THETA` = Newton-contraction bound of the target, `CT` = corrector
 /// tolerance, `MI` = corrector iterations, `MAXSTEP` = largest step in `t`, `RETRIES` = re-runs
 /// of a failed path, `BEND=0|1` = re-runs along a new bend, `DETOUR=0|1` = re-runs through
-/// complex `t` and the repair of detours, `PRED=rk4|pade` = the predictor.
+/// complex `t` and the repair of detours, `PROJ=0|1` = the projective re-run, `PRED=rk4|pade`
+/// = the predictor.
 pub fn tracker_knobs(base: TrackerOptions) -> TrackerOptions {
     let target = knob("PT", base.predictor_error_target);
     TrackerOptions {
@@ -31,6 +32,7 @@ pub fn tracker_knobs(base: TrackerOptions) -> TrackerOptions {
         retries: knob("RETRIES", base.retries),
         rerun_bend: knob("BEND", u8::from(base.rerun_bend)) == 1,
         detour: knob("DETOUR", u8::from(base.detour)) == 1,
+        projective: knob("PROJ", u8::from(base.projective)) == 1,
         predictor: match std::env::var("PRED").as_deref() {
             Ok("rk4") => Predictor::RungeKutta,
             Ok("pade") => Predictor::Pade,

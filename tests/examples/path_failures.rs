@@ -6,7 +6,7 @@
 //! `cargo run --release -p autocal-tests --example path_failures -- start-data/fguv0.ron`
 //!
 //! Knobs (environment): the tracker knobs of [`autocal_tests::tracker_knobs`] (`MS`, `PT`,
-//! `THETA`, `CT`, `MI`, `MAXSTEP`, `RETRIES`, `BEND`, `DETOUR`, `PRED`; defaults: the online
+//! `THETA`, `CT`, `MI`, `MAXSTEP`, `RETRIES`, `BEND`, `DETOUR`, `PROJ`, `PRED`; defaults: the online
 //! solvers' options), `MOVE=s` = first move the start system to a random complex node of
 //! modulus ~s, `NPATHS=n` = only the first `n` start solutions, `PATH_ONLY=i` = only start
 //! solution `i`, `INSTANCE=i` = one target only: instance `i` of seed 2024 (the default of
