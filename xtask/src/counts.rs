@@ -147,6 +147,14 @@ fn solve(
     };
     let (result, report) = if !trace && hooks.partial.exists() {
         let saved = generate::load_start_data_of(&form, &hooks.partial)?;
+        if saved.seed != seed {
+            return Err(format!(
+                "{} is a checkpoint of seed {}, this run's seed is {seed}: rerun with that \
+                 --seed, or remove the file to start the class afresh",
+                hooks.partial.display(),
+                saved.seed
+            ));
+        }
         eprintln!(
             "{name}: resuming from {} ({} solutions)",
             hooks.partial.display(),

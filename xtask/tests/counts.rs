@@ -127,6 +127,18 @@ fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
     assert_eq!(partials(&killed).len(), 1, "no checkpoint was written");
     assert_eq!(files(&killed), 0, "the class finished before the kill");
 
+    // Another base seed may not take over the checkpoint: a clear error, nothing lost.
+    let other = counts(&killed, &["--views", "3", "--seed", "7"])
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        !other.status.success() && log.contains("checkpoint of seed"),
+        "{log}"
+    );
+    assert_eq!(partials(&killed).len(), 1);
+
     let rerun = counts(&killed, &m3)
         .stderr(Stdio::piped())
         .output()
