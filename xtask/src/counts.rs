@@ -149,8 +149,8 @@ fn solve(
         let saved = generate::load_start_data_of(&form, &hooks.partial)?;
         if saved.seed != seed {
             return Err(format!(
-                "{} is a checkpoint of seed {}, this run's seed is {seed}: rerun with that \
-                 --seed, or remove the file to start the class afresh",
+                "{} is a checkpoint of seed {} and this class's seed is now {seed}: rerun with \
+                 the --seed that wrote it, or remove the file to start the class afresh",
                 hooks.partial.display(),
                 saved.seed
             ));
