@@ -13,7 +13,7 @@ use crate::synthetic;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use solvers::homotopy::{duplicates, repair_detours, track_all, HomotopyError, ParameterPath};
-use solvers::homotopy::{PathStatus, System, TrackerOptions, C64, DUPLICATE_TOL};
+use solvers::homotopy::{PathResult, PathStatus, System, TrackerOptions, C64, DUPLICATE_TOL};
 use std::collections::BTreeMap;
 
 /// How one instance went.
@@ -53,6 +53,17 @@ pub fn instance(form: &Formulation, seed: u64, index: usize) -> synthetic::Pair<
     synthetic::pair::<f64, _>(form, &mut rng)
 }
 
+/// The relative distance of the closest successful endpoint of `results` to the real point
+/// `truth` (`∞` without a successful endpoint).
+pub fn closest_to(results: &[PathResult], truth: &[f64]) -> f64 {
+    let truth: Vec<C64> = truth.iter().map(|&v| C64::new(v, 0.0)).collect();
+    results
+        .iter()
+        .filter(|r| r.status == PathStatus::Success)
+        .map(|r| relative_distance(&r.x, &truth))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Tracks every start solution of `starts` at `p0` to instance `index` of `seed` of `form`,
 /// evaluated by `system` (the formulation itself or its generated module), with `opts` (and,
 /// where they take detours, [`repair_detours`] afterwards, as the online solvers do).
@@ -68,7 +79,6 @@ pub fn run_instance(
     let clock = std::time::Instant::now();
     let pair = instance(form, seed, index);
     let p1: Vec<C64> = pair.p.iter().map(|&v| C64::new(v, 0.0)).collect();
-    let truth: Vec<C64> = pair.x.iter().map(|&v| C64::new(v, 0.0)).collect();
     let path = ParameterPath::segment(p0.to_vec(), p1);
     let mut results = track_all(system, starts, &path, opts)?;
     if opts.detour {
@@ -85,11 +95,7 @@ pub fn run_instance(
         .filter(|r| r.status.is_failure())
         .map(|r| r.t)
         .collect();
-    let closest = results
-        .iter()
-        .filter(|r| r.status == PathStatus::Success)
-        .map(|r| relative_distance(&r.x, &truth))
-        .fold(f64::INFINITY, f64::min);
+    let closest = closest_to(&results, &pair.x);
     Ok(InstanceResult {
         start: name.to_string(),
         seed,

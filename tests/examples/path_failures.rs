@@ -20,7 +20,6 @@ use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use solver_gen::formulation::Formulation;
 use solver_gen::instances;
-use solver_gen::monodromy::relative_distance;
 use solvers::generated::{ffuv0, fguv0, fguvs};
 use solvers::homotopy::{
     duplicates, repair_detours, track_all, ParameterPath, PathStatus, System, TrackerOptions,
@@ -175,12 +174,7 @@ fn run<S: System>(sys: &S, form: &Formulation, data: StartData) {
             .collect();
         println!("  first-attempt successes, steps: {}", quantiles(first));
         if let Some(pair) = &instance {
-            let truth: Vec<C64> = pair.x.iter().map(|&v| C64::new(v, 0.0)).collect();
-            let closest = res
-                .iter()
-                .filter(|r| r.status == PathStatus::Success)
-                .map(|r| relative_distance(&r.x, &truth))
-                .fold(f64::INFINITY, f64::min);
+            let closest = instances::closest_to(&res, &pair.x);
             println!("  closest successful endpoint to the truth: {closest:.1e} (relative)");
         }
         let repeats = duplicates(&res).iter().filter(|&&d| d).count();

@@ -89,24 +89,22 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
     let clock = std::time::Instant::now();
     let last = Mutex::new(f64::NEG_INFINITY);
     Arc::new(move |p: &Progress| {
+        let now = clock.elapsed().as_secs_f64();
+        if !terminal {
+            let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
+            if now - *last < PROGRESS_INTERVAL {
+                return;
+            }
+            *last = now;
+        }
         let line = format!(
             "{label}: {} solutions at the base, {} at the node, {} paths ({} failed), {} loops, \
-             {:.0} s",
-            p.at_base,
-            p.at_node,
-            p.paths,
-            p.failed,
-            p.loops,
-            clock.elapsed().as_secs_f64()
+             {now:.0} s",
+            p.at_base, p.at_node, p.paths, p.failed, p.loops
         );
         if terminal {
             bar.set_message(line);
-            return;
-        }
-        let now = clock.elapsed().as_secs_f64();
-        let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
-        if now - *last >= PROGRESS_INTERVAL {
-            *last = now;
+        } else {
             eprintln!("{line}");
         }
     })
