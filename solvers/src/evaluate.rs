@@ -30,6 +30,7 @@
 //! or when the chosen candidate is off by `Δfg >` [`FAILURE_DELTA_FG`].
 
 mod plot;
+pub mod store;
 #[cfg(test)]
 mod tests;
 
@@ -308,53 +309,67 @@ fn check(solvers: &[&dyn MinimalSolver], opts: &Options) -> Result<(), Error> {
     Ok(())
 }
 
+/// The scene configuration of every solver.
+fn configs(solvers: &[&dyn MinimalSolver], opts: &Options) -> Result<Vec<SceneConfig>, Error> {
+    solvers.iter().map(|s| config(*s, opts)).collect()
+}
+
+/// The rows of one solver on scene `index`, one per noise level of `opts`: the unit of work,
+/// and of the result files of a resumable run ([`store`]).
+fn unit_rows(
+    solver: &dyn MinimalSolver,
+    cfg: &SceneConfig,
+    opts: &Options,
+    index: usize,
+) -> Result<Vec<Row>, Error> {
+    let clean = clean_scene(cfg, opts.seed, index)?;
+    let z = unit_noise(opts.seed, index);
+    Ok(opts
+        .sigmas
+        .iter()
+        .map(|&sigma| {
+            let (metrics, candidates, seconds) = run_one(solver, &noisy(&clean, &z, sigma));
+            Row {
+                solver: solver.name().to_string(),
+                layout: opts.layout,
+                sigma,
+                scene: index,
+                failed: !matches!(metrics, Some(m) if m.delta_fg <= FAILURE_DELTA_FG),
+                metrics,
+                candidates,
+                seconds,
+            }
+        })
+        .collect())
+}
+
+/// `rows` ordered by solver (in the order of `solvers`), then `σ` (in the order of `opts`),
+/// then scene.
+fn ordered(mut rows: Vec<Row>, solvers: &[&dyn MinimalSolver], opts: &Options) -> Vec<Row> {
+    let rank = |r: &Row| {
+        let s = solvers.iter().position(|s| s.name() == r.solver);
+        let l = opts.sigmas.iter().position(|&x| x == r.sigma);
+        (s, l, r.scene)
+    };
+    rows.sort_by_key(rank);
+    rows
+}
+
 /// Evaluates `solvers` on `opts.scenes` scenes per noise level (module doc). Rows are ordered by
 /// solver, then `σ`, then scene; all but `seconds` are deterministic for a given seed.
-/// Parallel over scenes (rayon).
+/// Parallel over solvers and scenes (rayon). [`store::evaluate_in`] does the same work in
+/// result files, resumably and in shards.
 pub fn evaluate(solvers: &[&dyn MinimalSolver], opts: &Options) -> Result<Vec<Row>, Error> {
     check(solvers, opts)?;
-    let configs = solvers
-        .iter()
-        .map(|s| config(*s, opts))
-        .collect::<Result<Vec<_>, _>>()?;
-    // per_scene[j][solver][σ]
-    let per_scene = (0..opts.scenes)
-        .into_par_iter()
-        .map(|j| {
-            let z = unit_noise(opts.seed, j);
-            solvers
-                .iter()
-                .zip(&configs)
-                .map(|(solver, cfg)| {
-                    let clean = clean_scene(cfg, opts.seed, j)?;
-                    Ok(opts
-                        .sigmas
-                        .iter()
-                        .map(|&sigma| run_one(*solver, &noisy(&clean, &z, sigma)))
-                        .collect::<Vec<_>>())
-                })
-                .collect::<Result<Vec<_>, Error>>()
-        })
+    let configs = configs(solvers, opts)?;
+    let units: Vec<(usize, usize)> = (0..opts.scenes)
+        .flat_map(|j| (0..solvers.len()).map(move |s| (s, j)))
+        .collect();
+    let rows = units
+        .par_iter()
+        .map(|&(s, j)| unit_rows(solvers[s], &configs[s], opts, j))
         .collect::<Result<Vec<_>, Error>>()?;
-    let mut rows = Vec::with_capacity(solvers.len() * opts.sigmas.len() * opts.scenes);
-    for (s, solver) in solvers.iter().enumerate() {
-        for (l, &sigma) in opts.sigmas.iter().enumerate() {
-            for (j, scene) in per_scene.iter().enumerate() {
-                let (metrics, candidates, seconds) = scene[s][l];
-                rows.push(Row {
-                    solver: solver.name().to_string(),
-                    layout: opts.layout,
-                    sigma,
-                    scene: j,
-                    failed: !matches!(metrics, Some(m) if m.delta_fg <= FAILURE_DELTA_FG),
-                    metrics,
-                    candidates,
-                    seconds,
-                });
-            }
-        }
-    }
-    Ok(rows)
+    Ok(ordered(rows.into_iter().flatten().collect(), solvers, opts))
 }
 
 /// The CSV header.
@@ -384,6 +399,81 @@ pub fn csv(rows: &[Row]) -> String {
         let _ = writeln!(out, ",{},{}", r.candidates, r.seconds);
     }
     out
+}
+
+/// The inverse of [`csv`]: rows from its text (header first). The error says which line is
+/// wrong and why.
+pub fn parse_csv(text: &str) -> Result<Vec<Row>, String> {
+    let mut lines = text.lines();
+    if lines.next() != Some(CSV_HEADER) {
+        return Err(format!("the first line is not the header `{CSV_HEADER}`"));
+    }
+    lines
+        .enumerate()
+        .map(|(i, line)| parse_row(line).map_err(|e| format!("line {}: {e}", i + 2)))
+        .collect()
+}
+
+fn parse_row(line: &str) -> Result<Row, String> {
+    let fields: Vec<&str> = line.split(',').collect();
+    let [solver, layout, sigma, scene, failed, metrics @ .., candidates, seconds] =
+        fields.as_slice()
+    else {
+        return Err("too few fields".into());
+    };
+    if metrics.len() != Metrics::NAMES.len() {
+        return Err(format!("{} fields, expected 14", fields.len()));
+    }
+    let number = |name: &str, v: &str| -> Result<f64, String> {
+        v.parse()
+            .map_err(|_| format!("{name} `{v}` is not a number"))
+    };
+    let metrics = if metrics.iter().all(|v| v.is_empty()) {
+        None
+    } else {
+        let mut m = [0.0; 7];
+        for ((slot, name), v) in m.iter_mut().zip(Metrics::NAMES).zip(metrics) {
+            *slot = number(name, v)?;
+        }
+        let [delta_fg, delta_uv, delta_s, re, re_gt, eps_r, eps_c] = m;
+        Some(Metrics {
+            delta_fg,
+            delta_uv,
+            delta_s,
+            re,
+            re_gt,
+            eps_r,
+            eps_c,
+        })
+    };
+    Ok(Row {
+        solver: solver.to_string(),
+        layout: parse_layout(layout).ok_or_else(|| format!("unknown layout `{layout}`"))?,
+        sigma: number("sigma", sigma)?,
+        scene: scene
+            .parse()
+            .map_err(|_| format!("scene `{scene}` is not an index"))?,
+        failed: match *failed {
+            "0" => false,
+            "1" => true,
+            other => return Err(format!("failed `{other}` is not 0 or 1")),
+        },
+        metrics,
+        candidates: candidates
+            .parse()
+            .map_err(|_| format!("candidates `{candidates}` is not a count"))?,
+        seconds: number("seconds", seconds)?,
+    })
+}
+
+fn parse_layout(name: &str) -> Option<Layout> {
+    [
+        Layout::General,
+        Layout::WideBaseline,
+        Layout::KruppaDegenerate,
+    ]
+    .into_iter()
+    .find(|&l| layout_name(l) == name)
 }
 
 /// Rows of one solver at one `σ`.

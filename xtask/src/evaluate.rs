@@ -1,11 +1,15 @@
 //! `cargo xtask evaluate`: the synthetic evaluation of SM §11.4 for several solvers side by side
 //! (docs/evaluation.md). Parsing and orchestration only; the work is `solvers::evaluate`.
 
-use solvers::evaluate::{self, Intrinsics, Options};
+use solver_gen::counts::Shard;
+use solvers::evaluate::{self, store, Intrinsics, Options};
 use solvers::registry;
 use solvers::scene::{Layout, SceneConfig};
 use solvers::MinimalSolver;
 use std::path::PathBuf;
+
+/// Least time between two progress lines.
+const PROGRESS_INTERVAL: std::time::Duration = std::time::Duration::from_secs(30);
 
 /// The camera placements of `--layout` ([`Layout`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -43,9 +47,14 @@ pub struct Args {
     /// Seed of the scenes and the noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Output directory for evaluation.csv and the SVG figures.
+    /// Run directory: one result file per solver and scene (`scenes/`), written as each is
+    /// done, so a rerun resumes; then evaluation.csv and the SVG figures once all are there.
     #[arg(long, default_value = "target/evaluation")]
     out: PathBuf,
+    /// Run the scenes `j ≡ index (mod count)` only, e.g. `3/8` (one process of several; the
+    /// report is written by whichever finds every scene done).
+    #[arg(long, default_value = "0/1")]
+    shard: Shard,
 }
 
 pub fn run(args: Args) -> Result<(), solvers::Error> {
@@ -75,12 +84,44 @@ pub fn run(args: Args) -> Result<(), solvers::Error> {
         seed: args.seed,
     };
     let start = std::time::Instant::now();
-    let rows = evaluate::evaluate(&solvers, &opts)?;
+    // One line per PROGRESS_INTERVAL at most (and at the end), so a long run's log stays short.
+    let last = std::sync::Mutex::new(None::<std::time::Instant>);
+    let progress = |done: usize, total: usize| {
+        let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
+        if done == total || last.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL) {
+            *last = Some(std::time::Instant::now());
+            eprintln!(
+                "evaluate: {done} of {total} units (solver × scene) of this shard, {:.0} s",
+                start.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let outcome = store::evaluate_in(
+        &solvers,
+        &opts,
+        &args.out,
+        (args.shard.index, args.shard.count),
+        &progress,
+    )?;
+    eprintln!(
+        "{} units computed, {} found done in {} ({:.1} s)",
+        outcome.computed,
+        outcome.reused,
+        args.out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    let Some(rows) = outcome.rows else {
+        eprintln!(
+            "{} units of other shards are still missing; the report is written once they are \
+             done (rerun this command without --shard to compute them here)",
+            outcome.missing
+        );
+        return Ok(());
+    };
     let files = evaluate::write_report(&rows, &args.out)?;
     eprintln!(
-        "{} rows in {:.1} s; wrote {} files to {}",
+        "{} rows; wrote {} files to {}",
         rows.len(),
-        start.elapsed().as_secs_f64(),
         files.len(),
         args.out.display()
     );

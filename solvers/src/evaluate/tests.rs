@@ -2,6 +2,7 @@ use super::plot::{box_stats, BoxStats};
 use super::*;
 use crate::cameras::Prior;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 fn key(t: &Track) -> [u64; 6] {
@@ -341,5 +342,87 @@ fn report_writes_the_csv_and_one_box_per_solver_and_sigma() {
         .file_name()
         .to_string_lossy()
         .ends_with(".tmp")));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_csv_parses_back_to_the_same_rows() {
+    let o = opts(3, &[0.0, 1.0], Layout::KruppaDegenerate);
+    let mut mock = Mock::new("a", 5, Prior::Fguv0, &o);
+    mock.error = 0.01;
+    let mut rows = evaluate(&[&mock], &o).unwrap();
+    // A scene without a candidate (empty metrics) and an undefined metric (NaN) round-trip too.
+    rows[1].metrics = None;
+    rows[2].metrics.as_mut().unwrap().eps_c = f64::NAN;
+    let text = csv(&rows);
+    assert_eq!(csv(&parse_csv(&text).unwrap()), text);
+    let broken = text.replacen(",degenerate,", ",sideways,", 1);
+    let err = parse_csv(&broken).unwrap_err();
+    assert!(err.contains("line 2") && err.contains("sideways"), "{err}");
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("autocal-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn shards_and_a_rerun_after_a_lost_unit_give_the_rows_of_one_pass() {
+    let o = opts(4, &[0.0, 1.0], Layout::General);
+    let mocks = [
+        Mock::new("a", 5, Prior::Fguv0, &o),
+        Mock::new("b", 6, Prior::Fguvs, &o),
+    ];
+    let solvers: Vec<&dyn MinimalSolver> = mocks.iter().map(|m| m as _).collect();
+    let one_pass = without_seconds(&csv(&evaluate(&solvers, &o).unwrap()));
+    let dir = temp_dir("evaluate-store");
+    let calls = AtomicUsize::new(0);
+    let count = |_: usize, _: usize| {
+        calls.fetch_add(1, Ordering::SeqCst);
+    };
+    let first = store::evaluate_in(&solvers, &o, &dir, (0, 2), &count).unwrap();
+    assert_eq!((first.computed, first.reused, first.missing), (4, 0, 4));
+    assert!(first.rows.is_none());
+    let second = store::evaluate_in(&solvers, &o, &dir, (1, 2), &count).unwrap();
+    assert_eq!((second.computed, second.missing), (4, 0));
+    assert_eq!(without_seconds(&csv(&second.rows.unwrap())), one_pass);
+    assert_eq!(calls.load(Ordering::SeqCst), 8);
+    // A unit lost (as if its process died before the rename): only it is recomputed.
+    std::fs::remove_file(store::unit_path(&dir, "b", 2)).unwrap();
+    let seen_before = mocks[1].seen.lock().unwrap().len();
+    let rerun = store::evaluate_in(&solvers, &o, &dir, (0, 1), &count).unwrap();
+    assert_eq!((rerun.computed, rerun.reused, rerun.missing), (1, 7, 0));
+    assert_eq!(mocks[1].seen.lock().unwrap().len() - seen_before, 2);
+    assert_eq!(without_seconds(&csv(&rerun.rows.unwrap())), one_pass);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_directory_refuses_other_options_and_names_a_corrupt_unit() {
+    let o = opts(2, &[0.0], Layout::General);
+    let mock = Mock::new("a", 5, Prior::Fguv0, &o);
+    let dir = temp_dir("evaluate-claim");
+    let quiet = |_: usize, _: usize| {};
+    store::evaluate_in(&[&mock], &o, &dir, (0, 1), &quiet).unwrap();
+    let other = Options {
+        seed: 12,
+        ..o.clone()
+    };
+    let err = store::evaluate_in(&[&mock], &other, &dir, (0, 1), &quiet).unwrap_err();
+    assert!(matches!(err, Error::Options(_)), "{err}");
+    assert!(err.to_string().contains("other options"), "{err}");
+    // More scenes extend the run: the first two are kept.
+    let more = Options {
+        scenes: 3,
+        ..o.clone()
+    };
+    let out = store::evaluate_in(&[&mock], &more, &dir, (0, 1), &quiet).unwrap();
+    assert_eq!((out.computed, out.reused), (1, 2));
+    let unit = store::unit_path(&dir, "a", 1);
+    std::fs::write(&unit, "solver,oops\n").unwrap();
+    let err = store::evaluate_in(&[&mock], &o, &dir, (0, 1), &quiet).unwrap_err();
+    assert!(err.to_string().contains("scene_00001.csv"), "{err}");
+    assert!(store::evaluate_in(&[&mock], &o, &dir, (2, 2), &quiet).is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }
