@@ -170,6 +170,9 @@ pub struct MonodromyResult {
     /// New endpoints dropped by the jump guard ([`Monodromy::saturate`]): the path back along
     /// the same edge did not return to where they came from.
     pub rejected: usize,
+    /// Per edge, the paths whose pair of the edge's bijection stayed unknown: failed, re-run
+    /// along another bend, or dropped by the jump guard ([`MonodromyResult::may_hide_solutions`]).
+    pub lost_per_edge: Vec<usize>,
 }
 
 impl MonodromyResult {
@@ -185,6 +188,20 @@ impl MonodromyResult {
     /// The same result based at the node with more solutions (unchanged when the base has
     /// at least as many): the more complete start data of an uncertified run. A checkpoint
     /// stays at the base, so that a run resumed with the same seed continues the same graph.
+    /// Whether the lost paths could hide solutions that a run without losses would have found,
+    /// so that another graph is worth its cost. Exact, no threshold: each edge `e` is a
+    /// bijection between the fibres at `A` and `B`, and saturation tracks every found solution
+    /// along every edge both ways. Let `U_A, U_B` be the solutions not found. An edge that lost
+    /// no path maps the found sets into each other both ways, so `e(U_A) = U_B`; an edge that
+    /// lost one path either does the same or makes `|U_B| − |U_A| = ±1`. So unless some edge
+    /// lost two or more paths, or every edge lost at least one, every edge maps `U_A` onto
+    /// `U_B`: the solutions not found are closed under every loop of the graph, exactly as
+    /// after a run without losses, and a second graph is needed no more than there (test
+    /// `a_single_lost_path_per_edge_cannot_hide_a_solution`).
+    pub fn may_hide_solutions(&self) -> bool {
+        losses_may_hide_solutions(&self.lost_per_edge)
+    }
+
     pub fn based_at_larger_fibre(mut self) -> Self {
         if self.node_solutions.len() > self.solutions.len() {
             std::mem::swap(&mut self.parameters, &mut self.node_parameters);
@@ -192,6 +209,11 @@ impl MonodromyResult {
         }
         self
     }
+}
+
+/// [`MonodromyResult::may_hide_solutions`] from the lost paths of each edge.
+pub fn losses_may_hide_solutions(lost_per_edge: &[usize]) -> bool {
+    lost_per_edge.iter().any(|&l| l >= 2) || lost_per_edge.iter().all(|&l| l >= 1)
 }
 
 /// Draws a generic complex parameter vector of the size of `like`: independent entries
@@ -482,6 +504,8 @@ pub struct Monodromy<'a, S: ?Sized> {
     steps: usize,
     failures: [usize; 4],
     rejected: usize,
+    /// [`MonodromyResult::lost_per_edge`].
+    lost: Vec<usize>,
     opts: MonodromyOptions,
 }
 
@@ -542,6 +566,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             steps: 0,
             failures: [0; 4],
             rejected: 0,
+            lost: Vec::new(),
             opts: opts.clone(),
         };
         for _ in 0..opts.initial_edges.max(2) {
@@ -559,6 +584,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         self.g.edges.push(e);
         self.sent_forward.push(0);
         self.sent_back.push(0);
+        self.lost.push(0);
     }
 
     /// Tracks every pending (solution, edge) pair until saturation; returns the number of new
@@ -621,6 +647,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 self.steps += r.steps;
                 if !accepted(&r) {
                     self.count_failure(&r);
+                    self.lost[task.edge] += 1;
                     continue;
                 }
                 match task.kind {
@@ -693,9 +720,10 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         let (_, target) = self.nodes(task.forward);
         match (target.find(&r.x), r.attempts > 1) {
             (Some(j), false) => self.record(task.edge, task.forward, source, j),
-            (Some(_), true) => {}
+            (Some(_), true) => self.lost[task.edge] += 1,
             (None, true) => {
                 target.insert(r.x);
+                self.lost[task.edge] += 1;
             }
             (None, false) => {
                 return Some(Candidate {
@@ -724,6 +752,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         let (source, target) = self.nodes(c.forward);
         if relative_distance(back, &source.points()[c.source]) > tol {
             self.rejected += 1;
+            self.lost[c.edge] += 1;
             if c.also.is_empty() {
                 return None;
             }
@@ -790,6 +819,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             loops: self.loops(),
             edge_conflicts: self.g.maps.conflicts(),
             rejected: self.rejected,
+            lost_per_edge: self.lost.clone(),
         }
     }
 }
@@ -809,7 +839,84 @@ pub fn monodromy_solve<S: System + ?Sized>(
 
 #[cfg(test)]
 mod tests {
-    use super::{propose, Candidate, EdgeMaps, C64};
+    use super::{losses_may_hide_solutions, propose, Candidate, EdgeMaps, C64};
+    use rand::{Rng, SeedableRng};
+    use std::collections::HashSet;
+
+    /// Saturation on a two-node graph whose edges are the permutations `edges` of `0..d`, from
+    /// solution 0 at `A`, where the paths in `lost` (edge, forward, source) end unknown: the
+    /// found sets and the lost paths actually tracked, per edge.
+    fn saturate(
+        edges: &[Vec<usize>],
+        lost: &HashSet<(usize, bool, usize)>,
+    ) -> (HashSet<usize>, HashSet<usize>, Vec<usize>) {
+        let (mut a, mut b) = (HashSet::from([0]), HashSet::new());
+        loop {
+            let before = (a.len(), b.len());
+            for (e, map) in edges.iter().enumerate() {
+                b.extend(
+                    a.iter()
+                        .filter(|&&s| !lost.contains(&(e, true, s)))
+                        .map(|&s| map[s]),
+                );
+                let back: Vec<usize> = (0..map.len())
+                    .filter(|&s| b.contains(&map[s]) && !lost.contains(&(e, false, map[s])))
+                    .collect();
+                a.extend(back);
+            }
+            if (a.len(), b.len()) == before {
+                break;
+            }
+        }
+        let tracked = (0..edges.len())
+            .map(|e| {
+                lost.iter()
+                    .filter(|&&(l, forward, s)| {
+                        l == e
+                            && if forward {
+                                a.contains(&s)
+                            } else {
+                                b.contains(&s)
+                            }
+                    })
+                    .count()
+            })
+            .collect();
+        (a, b, tracked)
+    }
+
+    #[test]
+    fn a_single_lost_path_per_edge_cannot_hide_a_solution() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut spared, mut hidden) = (0, 0);
+        for _ in 0..4000 {
+            let d = rng.gen_range(2..9);
+            let k = rng.gen_range(2..5);
+            let edges: Vec<Vec<usize>> = (0..k)
+                .map(|_| {
+                    let mut p: Vec<usize> = (0..d).collect();
+                    for i in (1..d).rev() {
+                        p.swap(i, rng.gen_range(0..=i));
+                    }
+                    p
+                })
+                .collect();
+            let lost: HashSet<(usize, bool, usize)> = (0..rng.gen_range(1..5))
+                .map(|_| (rng.gen_range(0..k), rng.gen(), rng.gen_range(0..d)))
+                .collect();
+            let (a0, b0, _) = saturate(&edges, &HashSet::new());
+            let (a, b, tracked) = saturate(&edges, &lost);
+            let missed = (a, b) != (a0, b0);
+            if !losses_may_hide_solutions(&tracked) {
+                assert!(!missed, "edges {edges:?}, lost {lost:?}");
+                spared += usize::from(tracked.iter().sum::<usize>() > 0);
+            } else {
+                hidden += usize::from(missed);
+            }
+        }
+        // Neither side of the rule is vacuous here.
+        assert!(spared > 100 && hidden > 100, "{spared} {hidden}");
+    }
 
     /// A bijective edge records no conflict whichever direction comes first; a second start
     /// sent to the same endpoint, or an endpoint sent back elsewhere, is one conflict each.

@@ -112,11 +112,13 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
 
 /// Monodromy of one class, certified by the trace test when `trace` (docs/homotopy.md).
 ///
-/// An uncertified run that lost paths gets a second graph: a fresh node and fresh edges
-/// (seed [`counts::second_seed`]) from the solutions found at the base. Failed paths can hide
+/// An uncertified run whose lost paths could hide solutions
+/// ([`MonodromyResult::may_hide_solutions`](solver_gen::monodromy::MonodromyResult): two lost on
+/// one edge, or one on every edge) gets a second graph: a fresh node and fresh edges (seed
+/// [`counts::second_seed`]) from the solutions found at the base. Failed paths can hide
 /// solutions that are ill-conditioned at one node (docs/tables/README.md: `11uv0` M = 2 lost 4
 /// of 48 this way); the count is the larger fibre of either graph, and the second graph's
-/// paths are added to the record.
+/// paths are added to the record. Until session 16 any failed path triggered it.
 ///
 /// Without `trace`, the search saves its state after every batch that found new solutions to
 /// the class's checkpoint ([`partial_path`]), and a class with a checkpoint resumes from it
@@ -172,7 +174,7 @@ fn solve(
         result.failed_paths,
         result.edge_conflicts,
     );
-    if report.is_none() && result.failed_paths > 0 {
+    if report.is_none() && result.may_hide_solutions() {
         let second = MonodromyOptions {
             seed: counts::second_seed(seed),
             ..opts
