@@ -74,6 +74,10 @@ pub type ProgressHook = std::sync::Arc<dyn Fn(&Progress) + Send + Sync>;
 /// base node (see [`MonodromyOptions::checkpoint`]).
 pub type CheckpointHook = std::sync::Arc<dyn Fn(&MonodromyResult) + Send + Sync>;
 
+/// Receives the [`GraphState`] after each loop of [`Monodromy::run`] (see
+/// [`MonodromyOptions::loop_checkpoint`]).
+pub type LoopCheckpointHook = std::sync::Arc<dyn Fn(&GraphState) + Send + Sync>;
+
 /// Settings of a monodromy run.
 #[derive(Clone)]
 pub struct MonodromyOptions {
@@ -103,6 +107,10 @@ pub struct MonodromyOptions {
     /// far (e.g. to save it, so an interrupted run loses no solution and resumes with
     /// [`Monodromy::from_solutions`]); `None`: nothing is saved before the end.
     pub checkpoint: Option<CheckpointHook>,
+    /// Called after each saturation of [`Monodromy::run`] with the whole state of the search,
+    /// from which [`Monodromy::from_state`] continues exactly where it was (e.g. to save it, so
+    /// an interrupted run loses at most the loop in flight); `None`: nothing is saved.
+    pub loop_checkpoint: Option<LoopCheckpointHook>,
 }
 
 impl std::fmt::Debug for MonodromyOptions {
@@ -117,6 +125,7 @@ impl std::fmt::Debug for MonodromyOptions {
             .field("node_sampler", &self.node_sampler.is_some())
             .field("progress", &self.progress.is_some())
             .field("checkpoint", &self.checkpoint.is_some())
+            .field("loop_checkpoint", &self.loop_checkpoint.is_some())
             .finish()
     }
 }
@@ -137,6 +146,7 @@ impl Default for MonodromyOptions {
             node_sampler: None,
             progress: None,
             checkpoint: None,
+            loop_checkpoint: None,
         }
     }
 }
@@ -487,6 +497,46 @@ fn run_batch<S: System + ?Sized>(
         .collect()
 }
 
+/// A complex number as `[re, im]`, the form of the saved states.
+fn pair(z: &C64) -> [f64; 2] {
+    [z.re, z.im]
+}
+
+fn pairs(x: &[C64]) -> Vec<[f64; 2]> {
+    x.iter().map(pair).collect()
+}
+
+fn complex(x: &[[f64; 2]]) -> Vec<C64> {
+    x.iter().map(|&[re, im]| C64::new(re, im)).collect()
+}
+
+/// The whole state of a search between two loops (after a saturation): every found solution
+/// has been tracked along every edge, so [`Monodromy::from_state`] rebuilds the same graph
+/// (edges are drawn from the seed in order) and continues with the next loop, as if it had
+/// never stopped. Complex numbers are `[re, im]`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GraphState {
+    pub seed: u64,
+    /// The base `A` and the node `B`, and their solutions in order of discovery.
+    pub parameters: Vec<[f64; 2]>,
+    pub node_parameters: Vec<[f64; 2]>,
+    pub solutions: Vec<Vec<[f64; 2]>>,
+    pub node_solutions: Vec<Vec<[f64; 2]>>,
+    /// Edges drawn so far (loops + 1) and consecutive loops without a new solution.
+    pub edges: usize,
+    pub stagnant: usize,
+    /// The counters of [`MonodromyResult`].
+    pub paths: usize,
+    pub failed: usize,
+    pub steps: usize,
+    pub failures: [usize; 4],
+    pub rejected: usize,
+    pub lost_per_edge: Vec<usize>,
+    pub edge_conflicts: usize,
+    /// Per edge, the pairs `(a, b)` of the edge's bijection recorded so far, sorted.
+    pub pairs: Vec<Vec<(usize, usize)>>,
+}
+
 /// A monodromy computation in progress (resumable: the trace-test driver adds loops when the
 /// certificate fails).
 pub struct Monodromy<'a, S: ?Sized> {
@@ -506,6 +556,8 @@ pub struct Monodromy<'a, S: ?Sized> {
     rejected: usize,
     /// [`MonodromyResult::lost_per_edge`].
     lost: Vec<usize>,
+    /// Consecutive loops of [`Monodromy::run`] without a new solution.
+    stagnant: usize,
     opts: MonodromyOptions,
 }
 
@@ -567,6 +619,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             failures: [0; 4],
             rejected: 0,
             lost: Vec::new(),
+            stagnant: 0,
             opts: opts.clone(),
         };
         for _ in 0..opts.initial_edges.max(2) {
@@ -775,18 +828,115 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
 
     /// Saturates, adding loops until [`MonodromyOptions::stagnation_loops`] consecutive new
     /// loops bring nothing (or [`MonodromyOptions::max_edges`] is reached).
+    /// A search resumed by [`Monodromy::from_state`] goes on with its stagnation count.
     pub fn run(&mut self) -> Result<(), Error> {
         self.saturate()?;
-        let mut stagnant = 0;
-        while stagnant < self.opts.stagnation_loops && self.g.edges.len() < self.opts.max_edges {
+        self.loop_done();
+        while self.stagnant < self.opts.stagnation_loops && self.g.edges.len() < self.opts.max_edges
+        {
             self.add_loop();
             if self.saturate()? == 0 {
-                stagnant += 1;
+                self.stagnant += 1;
             } else {
-                stagnant = 0;
+                self.stagnant = 0;
             }
+            self.loop_done();
         }
         Ok(())
+    }
+
+    fn loop_done(&self) {
+        if let Some(hook) = &self.opts.loop_checkpoint {
+            hook(&self.state());
+        }
+    }
+
+    /// The state of the search; complete (resumable by [`Monodromy::from_state`]) between loops.
+    pub fn state(&self) -> GraphState {
+        let maps = &self.g.maps;
+        GraphState {
+            seed: self.opts.seed,
+            parameters: pairs(&self.p0),
+            node_parameters: pairs(&self.node_b),
+            solutions: self.g.a.points().iter().map(|x| pairs(x)).collect(),
+            node_solutions: self.g.b.points().iter().map(|x| pairs(x)).collect(),
+            edges: self.g.edges.len(),
+            stagnant: self.stagnant,
+            paths: self.paths,
+            failed: self.failed,
+            steps: self.steps,
+            failures: self.failures,
+            rejected: self.rejected,
+            lost_per_edge: self.lost.clone(),
+            edge_conflicts: maps.conflicts,
+            pairs: (0..self.g.edges.len())
+                .map(|e| {
+                    let mut p: Vec<(usize, usize)> = maps
+                        .by_a
+                        .get(e)
+                        .map(|m| m.iter().map(|(&a, &b)| (a, b)).collect())
+                        .unwrap_or_default();
+                    p.sort_unstable();
+                    p
+                })
+                .collect(),
+        }
+    }
+
+    /// Continues a search from its [`GraphState`] between two loops, with the options (seed,
+    /// node sampler) it ran with: the same node `B` and edges are drawn again and every found
+    /// solution counts as tracked along them. A state of other options, or of another system,
+    /// is an error.
+    pub fn from_state(
+        sys: &'a S,
+        state: &GraphState,
+        opts: &MonodromyOptions,
+    ) -> Result<Self, Error> {
+        let mismatch = |what: &str| Error::Homotopy(format!("saved monodromy state: {what}"));
+        if state.seed != opts.seed {
+            return Err(mismatch(&format!(
+                "seed {} is not this run's seed {}",
+                state.seed, opts.seed
+            )));
+        }
+        let base: Vec<Vec<C64>> = state.solutions.iter().map(|x| complex(x)).collect();
+        let mut m = Self::from_solutions(sys, &complex(&state.parameters), &base, opts)?;
+        if m.node_b != complex(&state.node_parameters) || m.g.a.len() != base.len() {
+            return Err(mismatch("not a graph of this seed and node sampler"));
+        }
+        if state.edges < m.g.edges.len()
+            || state.edges > opts.max_edges.max(m.g.edges.len())
+            || state.lost_per_edge.len() != state.edges
+            || state.pairs.len() != state.edges
+        {
+            return Err(mismatch("inconsistent edge counts"));
+        }
+        while m.g.edges.len() < state.edges {
+            m.add_loop();
+        }
+        for x in &state.node_solutions {
+            if x.len() != sys.nvars() {
+                return Err(mismatch("a node solution of another size"));
+            }
+            m.g.b.insert(complex(x));
+        }
+        let (na, nb) = (m.g.a.len(), m.g.b.len());
+        m.sent_forward.iter_mut().for_each(|s| *s = na);
+        m.sent_back.iter_mut().for_each(|s| *s = nb);
+        for (e, edge_pairs) in state.pairs.iter().enumerate() {
+            for &(a, b) in edge_pairs {
+                m.g.maps.record(e, a, b);
+            }
+        }
+        m.g.maps.conflicts = state.edge_conflicts;
+        m.paths = state.paths;
+        m.failed = state.failed;
+        m.steps = state.steps;
+        m.failures = state.failures;
+        m.rejected = state.rejected;
+        m.lost = state.lost_per_edge.clone();
+        m.stagnant = state.stagnant;
+        Ok(m)
     }
 
     /// Number of solutions found at `A`.

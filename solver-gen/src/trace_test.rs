@@ -453,6 +453,23 @@ pub fn extend_formulation<S: System + ?Sized>(
     Ok(m.result())
 }
 
+/// Continues a run of [`solve_formulation_with`] or [`extend_formulation`] (same options) from
+/// the state it saved between two loops ([`MonodromyOptions::loop_checkpoint`]), to its end.
+pub fn resume_formulation<S: System + ?Sized>(
+    form: &crate::formulation::Formulation,
+    sys: &S,
+    state: &crate::monodromy::GraphState,
+    opts: &MonodromyOptions,
+) -> Result<MonodromyResult, Error> {
+    let opts = MonodromyOptions {
+        node_sampler: Some(node_sampler(form)),
+        ..opts.clone()
+    };
+    let mut m = Monodromy::from_state(sys, state, &opts)?;
+    m.run()?;
+    Ok(m.result())
+}
+
 /// Attempts at moving the seed solution to a generic base node before giving up.
 pub const BASE_ATTEMPTS: usize = 8;
 

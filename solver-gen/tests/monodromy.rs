@@ -212,3 +212,61 @@ fn two_view_classes_share_the_full_systems_solutions() {
         }
     }
 }
+
+/// A search saved between two loops (through RON, as `tables --counts` saves it) and continued
+/// from that state ends exactly as the uninterrupted search: same solutions bit for bit, same
+/// paths, steps and losses.
+#[test]
+fn a_search_resumed_from_its_saved_state_ends_as_the_uninterrupted_one() {
+    use solver_gen::monodromy::GraphState;
+    use std::sync::{Arc, Mutex};
+    let form = Formulation::dropping(
+        "11000".parse().unwrap(),
+        2,
+        Parametrization::Omega,
+        &["d12_45"],
+    )
+    .unwrap();
+    let saved: Arc<Mutex<Vec<GraphState>>> = Arc::default();
+    let sink = saved.clone();
+    let plain = MonodromyOptions {
+        seed: 3,
+        ..Default::default()
+    };
+    let opts = MonodromyOptions {
+        loop_checkpoint: Some(Arc::new(move |s: &GraphState| {
+            sink.lock().unwrap().push(s.clone())
+        })),
+        ..plain.clone()
+    };
+    let (full, _) = solve_formulation(&form, &opts, false).unwrap();
+    let states = saved.lock().unwrap().clone();
+    assert_eq!(states.len(), full.loops - 1, "one state per saturation");
+    for state in [&states[0], &states[states.len() / 2]] {
+        let text = ron::to_string(state).unwrap();
+        let back: GraphState = ron::from_str(&text).unwrap();
+        assert_eq!(&back, state, "RON round trip");
+        let resumed =
+            solver_gen::trace_test::resume_formulation(&form, &form, &back, &plain).unwrap();
+        assert_eq!(resumed.solutions, full.solutions);
+        assert_eq!(resumed.node_solutions, full.node_solutions);
+        assert_eq!(
+            (
+                resumed.paths_tracked,
+                resumed.steps,
+                resumed.failed_paths,
+                resumed.loops
+            ),
+            (
+                full.paths_tracked,
+                full.steps,
+                full.failed_paths,
+                full.loops
+            )
+        );
+        assert_eq!(resumed.lost_per_edge, full.lost_per_edge);
+        assert_eq!(resumed.edge_conflicts, full.edge_conflicts);
+    }
+    let other = MonodromyOptions { seed: 4, ..plain };
+    assert!(solver_gen::trace_test::resume_formulation(&form, &form, &states[0], &other).is_err());
+}

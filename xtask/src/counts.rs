@@ -6,7 +6,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use solver_gen::counts::{self, Job, Outcome, Row, Shard};
 use solver_gen::enumeration;
 use solver_gen::formulation::{Formulation, Parametrization};
-use solver_gen::monodromy::{MonodromyOptions, Progress, ProgressHook};
+use solver_gen::monodromy::{
+    GraphState, LoopCheckpointHook, MonodromyOptions, MonodromyResult, Progress, ProgressHook,
+};
 use solver_gen::prior::Prior;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -69,9 +71,66 @@ pub fn partial_path(job: &Job, root: &Path) -> PathBuf {
     job.path(root).with_extension("partial.ron")
 }
 
-/// Where a class in flight reports: its checkpoint file and its progress hook.
+/// The exact state of a class in flight between two loops, beside its result file
+/// (`class_00003.graph.ron`, [`SavedGraph`]). Removed once the result is written.
+pub fn graph_path(job: &Job, root: &Path) -> PathBuf {
+    job.path(root).with_extension("graph.ron")
+}
+
+/// Totals of a finished first graph, kept while the second one runs.
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
+struct FirstGraph {
+    count: usize,
+    paths: usize,
+    failed: usize,
+    conflicts: usize,
+}
+
+/// The file of [`graph_path`]: the search's state after its last loop
+/// ([`GraphState`], resumed by `Monodromy::from_state` as if it had not stopped), and, for a
+/// second graph, the first graph's totals.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+struct SavedGraph {
+    first: Option<FirstGraph>,
+    state: GraphState,
+}
+
+fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState) {
+    let saved = SavedGraph {
+        first,
+        state: state.clone(),
+    };
+    let written = ron::to_string(&saved)
+        .map_err(|e| e.to_string())
+        .and_then(|text| solvers::atomic::write(path, &text).map_err(|e| e.to_string()));
+    if let Err(e) = written {
+        eprintln!("loop state not saved: {e}");
+    }
+}
+
+fn load_graph(path: &Path) -> Result<Option<SavedGraph>, String> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => ron::from_str(&text).map(Some).map_err(|e| {
+            format!(
+                "{}: {e}; remove it to resume from the checkpoint",
+                path.display()
+            )
+        }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+    }
+}
+
+/// A hook that saves the state after each loop to `path`.
+fn graph_saver(path: &Path, first: Option<FirstGraph>) -> LoopCheckpointHook {
+    let path = path.to_path_buf();
+    std::sync::Arc::new(move |state| save_graph(&path, first, state))
+}
+
+/// Where a class in flight reports: its checkpoint files and its progress hook.
 struct Hooks {
     partial: PathBuf,
+    graph: PathBuf,
     progress: ProgressHook,
 }
 
@@ -120,11 +179,14 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
 /// of 48 this way); the count is the larger fibre of either graph, and the second graph's
 /// paths are added to the record. Until session 16 any failed path triggered it.
 ///
-/// Without `trace`, the search saves its state after every batch that found new solutions to
-/// the class's checkpoint ([`partial_path`]), and a class with a checkpoint resumes from it
-/// (the same seed, so the same nodes; paths already tracked are tracked again, no solution is
-/// lost): an interrupted class loses at most one batch, not hours. A certified run starts
-/// afresh (the trace test needs the whole run's record), and writes no checkpoint.
+/// Without `trace`, the search saves two checkpoints. After each loop, its whole state
+/// ([`graph_path`]): a class with one continues exactly where that loop ended (same graph,
+/// same counters, nothing tracked twice), in the first graph or the second. And after every
+/// batch that found new solutions, the solutions at the base ([`partial_path`]): a class with
+/// only that one (killed during its first saturation) resumes from those solutions with the
+/// same seed, so the same nodes, tracking its paths again. An interrupted class thus loses at
+/// most one loop, not hours. A certified run starts afresh (the trace test needs the whole
+/// run's record), and writes no checkpoint.
 fn solve(
     job: &Job,
     seed: u64,
@@ -143,9 +205,50 @@ fn solve(
         checkpoint: (!trace).then(|| {
             generate::checkpointer(&form, &form.dropped_names(), seed, &name, &hooks.partial)
         }),
+        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, None)),
         ..Default::default()
     };
-    let (result, report) = if !trace && hooks.partial.exists() {
+    let second = |first: FirstGraph| MonodromyOptions {
+        seed: counts::second_seed(seed),
+        checkpoint: None,
+        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, Some(first))),
+        ..opts.clone()
+    };
+    let saved = if trace {
+        None
+    } else {
+        load_graph(&hooks.graph)?
+    };
+    if let Some(SavedGraph {
+        first: Some(first),
+        state,
+    }) = &saved
+    {
+        eprintln!(
+            "{name}: resuming the second graph after loop {} from {}",
+            state.edges - 1,
+            hooks.graph.display()
+        );
+        let more = generate::resume(&form, state, &second(*first))?;
+        return Ok(outcome(first, &more, stagnation_loops));
+    }
+    let (result, report) = if let Some(SavedGraph { state, .. }) = &saved {
+        if state.seed != seed {
+            return Err(format!(
+                "{} is the state of seed {} and this class's seed is now {seed}: rerun with \
+                 the --seed that wrote it, or remove it (and the .partial.ron) to start afresh",
+                hooks.graph.display(),
+                state.seed
+            ));
+        }
+        eprintln!(
+            "{name}: resuming after loop {} from {} ({} solutions)",
+            state.edges - 1,
+            hooks.graph.display(),
+            state.solutions.len()
+        );
+        (generate::resume(&form, state, &opts)?, None)
+    } else if !trace && hooks.partial.exists() {
         let saved = generate::load_start_data_of(&form, &hooks.partial)?;
         if saved.seed != seed {
             return Err(format!(
@@ -168,32 +271,38 @@ fn solve(
     } else {
         generate::solve(&form, &opts, trace)?
     };
-    let (mut solutions, mut paths, mut failed, mut conflicts) = (
-        result.count(),
-        result.paths_tracked,
-        result.failed_paths,
-        result.edge_conflicts,
-    );
+    let first = FirstGraph {
+        count: result.count(),
+        paths: result.paths_tracked,
+        failed: result.failed_paths,
+        conflicts: result.edge_conflicts,
+    };
     if report.is_none() && result.may_hide_solutions() {
-        let second = MonodromyOptions {
-            seed: counts::second_seed(seed),
-            ..opts
-        };
-        let more = generate::extend(&form, &result.parameters, &result.solutions, &second)?;
-        solutions = solutions.max(more.count());
-        paths += more.paths_tracked;
-        failed += more.failed_paths;
-        conflicts += more.edge_conflicts;
+        let more = generate::extend(&form, &result.parameters, &result.solutions, &second(first))?;
+        return Ok(outcome(&first, &more, stagnation_loops));
     }
     Ok(Outcome {
-        solutions: solutions as u64,
+        solutions: first.count as u64,
         certified: report.as_ref().is_some_and(|t| t.certifies()),
         trace_residual: report.map(|t| t.residual),
-        paths_tracked: paths as u64,
-        failed_paths: failed as u64,
-        edge_conflicts: conflicts as u64,
+        paths_tracked: first.paths as u64,
+        failed_paths: first.failed as u64,
+        edge_conflicts: first.conflicts as u64,
         stagnation_loops,
     })
+}
+
+/// The uncertified outcome of a first graph and a second one: the larger fibre, all paths.
+fn outcome(first: &FirstGraph, more: &MonodromyResult, stagnation_loops: usize) -> Outcome {
+    Outcome {
+        solutions: first.count.max(more.count()) as u64,
+        certified: false,
+        trace_residual: None,
+        paths_tracked: (first.paths + more.paths_tracked) as u64,
+        failed_paths: (first.failed + more.failed_paths) as u64,
+        edge_conflicts: (first.conflicts + more.edge_conflicts) as u64,
+        stagnation_loops,
+    }
 }
 
 /// Runs shard `shard` of the selected jobs into `out`.
@@ -226,13 +335,15 @@ pub fn run_counts(
         |j, s| {
             let hooks = Hooks {
                 partial: partial_path(j, out),
+                graph: graph_path(j, out),
                 progress: progress_hook(j, &bar),
             };
             solve(j, s, trace, stagnation_loops, hooks)
         },
         |done, total, job| {
-            // The result is written: its checkpoint has served.
+            // The result is written: its checkpoints have served.
             let _ = std::fs::remove_file(partial_path(job, out));
+            let _ = std::fs::remove_file(graph_path(job, out));
             if first {
                 bar.set_length(total as u64);
                 first = false;

@@ -6,7 +6,9 @@ use clap::Args;
 use solver_gen::codegen::{self, SolverSpec};
 use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{CheckpointHook, MonodromyOptions};
-use solver_gen::trace_test::{extend_formulation, solve_formulation_with, start_data};
+use solver_gen::trace_test::{
+    extend_formulation, resume_formulation, solve_formulation_with, start_data,
+};
 use solvers::generated;
 use solvers::homotopy::System;
 use solvers::start_data::StartData;
@@ -52,6 +54,15 @@ pub fn extend(
     opts: &MonodromyOptions,
 ) -> Result<solver_gen::monodromy::MonodromyResult, String> {
     extend_formulation(form, evaluator(form), p0, known, opts).map_err(|e| e.to_string())
+}
+
+/// [`solver_gen::trace_test::resume_formulation`] on the fastest evaluator of `form`.
+pub fn resume(
+    form: &Formulation,
+    state: &solver_gen::monodromy::GraphState,
+    opts: &MonodromyOptions,
+) -> Result<solver_gen::monodromy::MonodromyResult, String> {
+    resume_formulation(form, evaluator(form), state, opts).map_err(|e| e.to_string())
 }
 
 /// Monodromy on the fastest evaluator of `form`.

@@ -148,9 +148,72 @@ fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
     assert!(log.contains("resuming from"), "{log}");
     assert_eq!(merged(&killed), expected);
     assert!(
-        partials(&killed).is_empty(),
+        partials(&killed).is_empty() && graphs(&killed).is_empty(),
         "the checkpoint outlived its result"
     );
+    for d in [reference, killed] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// The loop states under `dir` (`class_*.graph.ron`).
+fn graphs(dir: &Path) -> Vec<PathBuf> {
+    walk(dir)
+        .into_iter()
+        .filter(|p| p.to_string_lossy().ends_with(".graph.ron"))
+        .collect()
+}
+
+/// The fields of the one result file under `dir` that an exact resume must reproduce.
+fn record(dir: &Path) -> Vec<serde_json::Value> {
+    let file = walk(dir)
+        .into_iter()
+        .find(|p| p.extension().is_some_and(|e| e == "json"))
+        .expect("a result file");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    [
+        "solutions",
+        "paths_tracked",
+        "failed_paths",
+        "edge_conflicts",
+    ]
+    .iter()
+    .map(|k| v[k].clone())
+    .collect()
+}
+
+#[test]
+fn a_class_killed_between_loops_continues_exactly_where_it_stopped() {
+    let (reference, killed) = (tmp("whole-loops"), tmp("between-loops"));
+    let m3 = ["--views", "3"];
+    assert!(counts(&reference, &m3).status().unwrap().success());
+    let expected = record(&reference);
+
+    // Kill the run once the class has saved the state of a loop, before its result.
+    let mut child = counts(&killed, &m3).spawn().unwrap();
+    let start = Instant::now();
+    while graphs(&killed).is_empty() && start.elapsed() < Duration::from_secs(300) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // Let the atomic rename finish; a state written later is as good.
+    std::thread::sleep(Duration::from_millis(50));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(graphs(&killed).len(), 1, "no loop state was written");
+    assert_eq!(files(&killed), 0, "the class finished before the kill");
+
+    let rerun = counts(&killed, &m3)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&rerun.stderr);
+    assert!(rerun.status.success(), "{log}");
+    assert!(log.contains("resuming after loop"), "{log}");
+    // Not only the same count: the same paths, so nothing was tracked twice.
+    assert_eq!(record(&killed), expected);
+    assert_eq!(merged(&killed), merged(&reference));
+    assert!(graphs(&killed).is_empty() && partials(&killed).is_empty());
     for d in [reference, killed] {
         let _ = std::fs::remove_dir_all(d);
     }
