@@ -920,6 +920,9 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             }
             m.g.b.insert(complex(x));
         }
+        if m.g.b.len() != state.node_solutions.len() {
+            return Err(mismatch("node solutions that coincide"));
+        }
         let (na, nb) = (m.g.a.len(), m.g.b.len());
         m.sent_forward.iter_mut().for_each(|s| *s = na);
         m.sent_back.iter_mut().for_each(|s| *s = nb);
