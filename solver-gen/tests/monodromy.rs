@@ -125,19 +125,24 @@ fn fguv0_has_2313_solutions() {
     }
 }
 
+/// `11000` M = 2 without `d12_45`: 20 solutions, a search of about a second.
+fn two_view_11000() -> Formulation {
+    Formulation::dropping(
+        "11000".parse().unwrap(),
+        2,
+        Parametrization::Omega,
+        &["d12_45"],
+    )
+    .unwrap()
+}
+
 /// `extend_formulation` (`cargo xtask monodromy --resume`): from 5 of the 20 solutions of
 /// `11000` M = 2, new loops of another seed recover all 20, and the known ones are kept as
 /// they were (same base node, same points).
 #[test]
 fn an_extended_run_recovers_the_missing_solutions() {
     use solver_gen::trace_test::extend_formulation;
-    let form = Formulation::dropping(
-        "11000".parse().unwrap(),
-        2,
-        Parametrization::Omega,
-        &["d12_45"],
-    )
-    .unwrap();
+    let form = two_view_11000();
     let opts = MonodromyOptions {
         seed: 1,
         ..Default::default()
@@ -220,13 +225,7 @@ fn two_view_classes_share_the_full_systems_solutions() {
 fn a_search_resumed_from_its_saved_state_ends_as_the_uninterrupted_one() {
     use solver_gen::monodromy::GraphState;
     use std::sync::{Arc, Mutex};
-    let form = Formulation::dropping(
-        "11000".parse().unwrap(),
-        2,
-        Parametrization::Omega,
-        &["d12_45"],
-    )
-    .unwrap();
+    let form = two_view_11000();
     let saved: Arc<Mutex<Vec<GraphState>>> = Arc::default();
     let sink = saved.clone();
     let plain = MonodromyOptions {

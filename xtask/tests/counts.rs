@@ -97,10 +97,43 @@ fn two_shard_processes_merge_to_one_process_and_a_killed_run_resumes() {
 
 /// The checkpoints under `dir` (`class_*.partial.ron`).
 fn partials(dir: &Path) -> Vec<PathBuf> {
+    ending(dir, ".partial.ron")
+}
+
+/// The loop states under `dir` (`class_*.graph.ron`).
+fn graphs(dir: &Path) -> Vec<PathBuf> {
+    ending(dir, ".graph.ron")
+}
+
+/// The files under `dir` whose names end with `suffix` (a file being written atomically is
+/// named `….tmp` until its rename, so one found here is complete).
+fn ending(dir: &Path, suffix: &str) -> Vec<PathBuf> {
     walk(dir)
         .into_iter()
-        .filter(|p| p.to_string_lossy().ends_with(".partial.ron"))
+        .filter(|p| p.to_string_lossy().ends_with(suffix))
         .collect()
+}
+
+/// Runs `counts(dir, args)` and kills it as soon as one file of `saved` exists, before the
+/// class's result.
+fn kill_once_saved(dir: &Path, args: &[&str], saved: fn(&Path) -> Vec<PathBuf>) {
+    let mut child = counts(dir, args).spawn().unwrap();
+    let start = Instant::now();
+    while saved(dir).is_empty() && start.elapsed() < Duration::from_secs(300) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(saved(dir).len(), 1, "no checkpoint was written");
+    assert_eq!(files(dir), 0, "the class finished before the kill");
+}
+
+/// Reruns `counts(dir, args)` to its end; its log (stderr).
+fn rerun(dir: &Path, args: &[&str]) -> String {
+    let out = counts(dir, args).stderr(Stdio::piped()).output().unwrap();
+    let log = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{log}");
+    log
 }
 
 #[test]
@@ -116,16 +149,7 @@ fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
         "a finished class keeps no checkpoint"
     );
 
-    // Kill the run as soon as the class has saved a checkpoint, before its result.
-    let mut child = counts(&killed, &m3).spawn().unwrap();
-    let start = Instant::now();
-    while partials(&killed).is_empty() && start.elapsed() < Duration::from_secs(300) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    assert_eq!(partials(&killed).len(), 1, "no checkpoint was written");
-    assert_eq!(files(&killed), 0, "the class finished before the kill");
+    kill_once_saved(&killed, &m3, partials);
 
     // Another base seed may not take over the checkpoint: a clear error, nothing lost.
     let other = counts(&killed, &["--views", "3", "--seed", "7"])
@@ -139,12 +163,7 @@ fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
     );
     assert_eq!(partials(&killed).len(), 1);
 
-    let rerun = counts(&killed, &m3)
-        .stderr(Stdio::piped())
-        .output()
-        .unwrap();
-    let log = String::from_utf8_lossy(&rerun.stderr);
-    assert!(rerun.status.success(), "{log}");
+    let log = rerun(&killed, &m3);
     assert!(log.contains("resuming from"), "{log}");
     assert_eq!(merged(&killed), expected);
     assert!(
@@ -154,14 +173,6 @@ fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
     for d in [reference, killed] {
         let _ = std::fs::remove_dir_all(d);
     }
-}
-
-/// The loop states under `dir` (`class_*.graph.ron`).
-fn graphs(dir: &Path) -> Vec<PathBuf> {
-    walk(dir)
-        .into_iter()
-        .filter(|p| p.to_string_lossy().ends_with(".graph.ron"))
-        .collect()
 }
 
 /// The fields of the one result file under `dir` that an exact resume must reproduce.
@@ -190,25 +201,9 @@ fn a_class_killed_between_loops_continues_exactly_where_it_stopped() {
     assert!(counts(&reference, &m3).status().unwrap().success());
     let expected = record(&reference);
 
-    // Kill the run once the class has saved the state of a loop, before its result.
-    let mut child = counts(&killed, &m3).spawn().unwrap();
-    let start = Instant::now();
-    while graphs(&killed).is_empty() && start.elapsed() < Duration::from_secs(300) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    // Let the atomic rename finish; a state written later is as good.
-    std::thread::sleep(Duration::from_millis(50));
-    child.kill().unwrap();
-    child.wait().unwrap();
-    assert_eq!(graphs(&killed).len(), 1, "no loop state was written");
-    assert_eq!(files(&killed), 0, "the class finished before the kill");
+    kill_once_saved(&killed, &m3, graphs);
 
-    let rerun = counts(&killed, &m3)
-        .stderr(Stdio::piped())
-        .output()
-        .unwrap();
-    let log = String::from_utf8_lossy(&rerun.stderr);
-    assert!(rerun.status.success(), "{log}");
+    let log = rerun(&killed, &m3);
     assert!(log.contains("resuming after loop"), "{log}");
     // Not only the same count: the same paths, so nothing was tracked twice.
     assert_eq!(record(&killed), expected);
