@@ -95,12 +95,15 @@ struct SavedGraph {
     state: GraphState,
 }
 
+/// [`SavedGraph`] by reference, so that saving does not copy the state.
+#[derive(serde::Serialize)]
+struct SavedGraphRef<'a> {
+    first: Option<FirstGraph>,
+    state: &'a GraphState,
+}
+
 fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState) {
-    let saved = SavedGraph {
-        first,
-        state: state.clone(),
-    };
-    let written = ron::to_string(&saved)
+    let written = ron::to_string(&SavedGraphRef { first, state })
         .map_err(|e| e.to_string())
         .and_then(|text| solvers::atomic::write(path, &text).map_err(|e| e.to_string()));
     if let Err(e) = written {
