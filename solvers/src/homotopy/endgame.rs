@@ -15,7 +15,7 @@
 //! - **Re-runs:** a failed path is tracked again from the start with [`careful`] settings, along
 //!   a new random complex bend of relative size [`BEND_SCALE`].
 
-use super::linear::{abs1, inverse_norm_inf, lu_factor, lu_solve, norm_inf};
+use super::linear::{abs1, inverse_norm_inf, norm_inf};
 use super::predictor::Homotopy;
 use super::tracker::{rel_norm, PathStatus, Precision, TrackerOptions};
 use super::workspace::Workspace;
@@ -89,11 +89,11 @@ fn refine<S: System + ?Sized>(
     let (mut first, mut prev) = (f64::INFINITY, f64::INFINITY);
     for it in 0..FINAL_ITERS {
         hom.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac, at_ends(opts));
-        lu_factor(&mut ws.jac, ws.n, &mut ws.piv).ok()?;
+        ws.lu.factor(&mut ws.jac).ok()?;
         for v in ws.f.iter_mut() {
             *v = -*v;
         }
-        lu_solve(&ws.jac, ws.n, &ws.piv, &mut ws.f);
+        ws.lu.solve(&ws.jac, &mut ws.f);
         let d = rel_norm(&ws.f, &ws.x);
         if !d.is_finite() {
             return Some((first, false));
@@ -194,15 +194,15 @@ pub(crate) fn diagnose<S: System + ?Sized>(
         }
     }
     let norm = norm_inf(&ws.jac, n);
-    if lu_factor(&mut ws.jac, n, &mut ws.piv).is_err() {
+    if ws.lu.factor(&mut ws.jac).is_err() {
         return (residual, f64::INFINITY, f64::INFINITY);
     }
-    lu_solve(&ws.jac, n, &ws.piv, &mut ws.f);
+    ws.lu.solve(&ws.jac, &mut ws.f);
     for (c, z) in ws.f.iter_mut().enumerate() {
         *z *= abs1(ws.x[c]).max(1.0);
     }
     let accuracy = rel_norm(&ws.f, &ws.x);
-    let inv = inverse_norm_inf(&ws.jac, n, &ws.piv, &mut ws.col, &mut ws.rowsum);
+    let inv = inverse_norm_inf(&ws.jac, &mut ws.lu, &mut ws.col, &mut ws.rowsum);
     (residual, accuracy, norm * inv)
 }
 

@@ -18,7 +18,7 @@
 //! The tracker measures the local error as the size of the first Newton correction and adapts
 //! `h` so that it stays near a target.
 
-use super::linear::{lu_factor, lu_solve, ZeroPivot};
+use super::linear::{Lu, ZeroPivot};
 use super::path::{point, series, velocity, ParameterPath};
 use super::workspace::Workspace;
 use super::{Series, System, C64};
@@ -48,7 +48,7 @@ impl<S: System + ?Sized> Homotopy<'_, S> {
 
 type Parts<'b> = (
     &'b mut [C64],
-    &'b mut [usize],
+    &'b mut Lu,
     &'b mut [C64],
     &'b mut [C64],
     &'b mut [C64],
@@ -62,14 +62,13 @@ fn tangent<S: System + ?Sized>(
     parts: Parts,
     out: &mut [C64],
 ) -> Result<(), ZeroPivot> {
-    let (jac, piv, f, p, dp) = parts;
-    let n = x.len();
+    let (jac, lu, f, p, dp) = parts;
     hom.params(t, p);
     hom.sys.evaluate(x, p, f, jac);
-    lu_factor(jac, n, piv)?;
+    lu.factor(jac)?;
     velocity(hom.path, hom.bend, t, dp);
     hom.sys.evaluate_dp(x, p, dp, out);
-    lu_solve(jac, n, piv, out);
+    lu.solve(jac, out);
     for v in out.iter_mut() {
         *v = -*v;
     }
@@ -93,14 +92,14 @@ pub(crate) fn rk4<S: System + ?Sized>(
         k,
         f,
         jac,
-        piv,
+        lu,
         p,
         dp,
         ..
     } = ws;
     let [k1, k2, k3, k4] = k;
     if !k1_ready {
-        tangent(hom, t, x, (jac, piv, f, p, dp), k1)?;
+        tangent(hom, t, x, (jac, lu, f, p, dp), k1)?;
     }
     let stage = |xs: &mut [C64], k: &[C64], c: f64| {
         for ((s, &xi), &ki) in xs.iter_mut().zip(x.iter()).zip(k) {
@@ -108,11 +107,11 @@ pub(crate) fn rk4<S: System + ?Sized>(
         }
     };
     stage(xs, k1, 0.5 * h);
-    tangent(hom, t + 0.5 * h, xs, (jac, piv, f, p, dp), k2)?;
+    tangent(hom, t + 0.5 * h, xs, (jac, lu, f, p, dp), k2)?;
     stage(xs, k2, 0.5 * h);
-    tangent(hom, t + 0.5 * h, xs, (jac, piv, f, p, dp), k3)?;
+    tangent(hom, t + 0.5 * h, xs, (jac, lu, f, p, dp), k3)?;
     stage(xs, k3, h);
-    tangent(hom, t + h, xs, (jac, piv, f, p, dp), k4)?;
+    tangent(hom, t + h, xs, (jac, lu, f, p, dp), k4)?;
     let c = h / 6.0;
     for i in 0..x.len() {
         xs[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * c;
@@ -131,12 +130,11 @@ pub(crate) fn taylor<S: System + ?Sized>(
     t: f64,
 ) -> Result<(), ZeroPivot> {
     let Workspace {
-        n,
         x,
         k,
         f,
         jac,
-        piv,
+        lu,
         p,
         dp,
         xser,
@@ -148,7 +146,7 @@ pub(crate) fn taylor<S: System + ?Sized>(
         ..
     } = ws;
     let [x1, x2, x3, _] = k;
-    tangent(hom, t, x, (jac, piv, f, p, dp), x1)?;
+    tangent(hom, t, x, (jac, lu, f, p, dp), x1)?;
     series(hom.path, hom.bend, t, pser);
     let zero = C64::new(0.0, 0.0);
     for ((s, &x0), &v) in xser.iter_mut().zip(x.iter()).zip(x1.iter()) {
@@ -167,13 +165,13 @@ pub(crate) fn taylor<S: System + ?Sized>(
         hom.sys.evaluate_series(xser, pser, fser);
         negated_coefficient(fser, 2, x2);
     }
-    lu_solve(jac, *n, piv, x2);
+    lu.solve(jac, x2);
     for (s, &v) in xser.iter_mut().zip(x2.iter()) {
         s.0[2] = v;
     }
     hom.sys.evaluate_series(xser, pser, fser);
     negated_coefficient(fser, 3, x3);
-    lu_solve(jac, *n, piv, x3);
+    lu.solve(jac, x3);
     Ok(())
 }
 

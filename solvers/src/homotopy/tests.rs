@@ -561,3 +561,19 @@ fn the_error_target_falls_only_on_an_estimate_of_omega() {
     assert_eq!(Omega::Unknown.next_target(8e-4, cap, theta), cap);
     assert_eq!(Omega::Estimate(2e6).next_target(1e-4, cap, 0.0), cap);
 }
+
+/// The depth equations' Jacobian is eliminated sparsest column first (docs/homotopy.md §Column
+/// order): the depths of views 2 and 3 (columns 8–17 of fguv0, each in the equations of one
+/// view pair), then view 1's depths (4–7, in both pairs), then the intrinsics (0–3, in every
+/// equation).
+#[test]
+fn the_depth_equations_eliminate_later_views_first_and_the_intrinsics_last() {
+    let ws = Workspace::new(&crate::generated::fguv0::DepthEquations);
+    let order = ws.lu.order();
+    assert!(order[..10].iter().all(|&c| c >= 8), "{order:?}");
+    assert!(
+        order[10..14].iter().all(|&c| (4..8).contains(&c)),
+        "{order:?}"
+    );
+    assert!(order[14..].iter().all(|&c| c < 4), "{order:?}");
+}

@@ -14,7 +14,7 @@
 //! error model of the predictor (`h⁴` for Padé(2, 1), `h⁵` for RK4). All norms are weighted per component: `max_j |v_j| / max(1, |x_j|)`.
 
 use super::endgame;
-use super::linear::{abs1, lu_factor, lu_solve};
+use super::linear::abs1;
 use super::path::ParameterPath;
 use super::predictor::{pade, rk4, taylor, Homotopy};
 use super::projective::Projective;
@@ -372,13 +372,13 @@ pub(crate) fn correct<S: System + ?Sized>(
     let (mut first, mut second, mut prev) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for it in 0..opts.max_corrector_iters {
         hom.evaluate(&ws.xs, &ws.p, &mut ws.f, &mut ws.jac, extended);
-        if lu_factor(&mut ws.jac, ws.n, &mut ws.piv).is_err() {
+        if ws.lu.factor(&mut ws.jac).is_err() {
             return Correction::rejected(first);
         }
         for v in ws.f.iter_mut() {
             *v = -*v;
         }
-        lu_solve(&ws.jac, ws.n, &ws.piv, &mut ws.f);
+        ws.lu.solve(&ws.jac, &mut ws.f);
         let d = rel_norm(&ws.f, &ws.xs);
         for (x, &dx) in ws.xs.iter_mut().zip(&ws.f) {
             *x += dx;

@@ -1,6 +1,8 @@
 //! Per-thread scratch memory of the tracker: every buffer a path needs, allocated once.
 
+use super::linear::Lu;
 use super::{Series, System, C64};
+use rand::{Rng, SeedableRng};
 
 /// Reusable buffers for tracking paths of one system (one per thread; see
 /// [`track_all`](super::track_all), which keeps one per rayon worker).
@@ -27,7 +29,8 @@ pub struct Workspace {
     pub(crate) f: Vec<C64>,
     /// Jacobian `∂F/∂x`, overwritten by its LU factors.
     pub(crate) jac: Vec<C64>,
-    pub(crate) piv: Vec<usize>,
+    /// Pivots and column order of those factors.
+    pub(crate) lu: Lu,
     /// Parameters `p(t)` and velocity `dp/dt`.
     pub(crate) p: Vec<C64>,
     pub(crate) dp: Vec<C64>,
@@ -37,11 +40,13 @@ pub struct Workspace {
 }
 
 impl Workspace {
-    /// Buffers for `system` (sizes `nvars()` and `nparams()`).
+    /// Buffers for `system` (sizes `nvars()` and `nparams()`), and the column order of its LU
+    /// factorisations from the Jacobian's non-zeros at a random point ([`Lu::sparsest_first`]).
     pub fn new<S: System + ?Sized>(system: &S) -> Self {
         let (n, m) = (system.nvars(), system.nparams());
         let z = C64::new(0.0, 0.0);
         Workspace {
+            lu: column_order(system),
             n,
             m,
             x: vec![z; n],
@@ -55,11 +60,27 @@ impl Workspace {
             fser2: vec![Series::default(); n],
             f: vec![z; n],
             jac: vec![z; n * n],
-            piv: vec![0; n],
             p: vec![z; m],
             dp: vec![z; m],
             col: vec![z; n],
             rowsum: vec![0.0; n],
         }
     }
+}
+
+/// The elimination order of `system`'s Jacobian: its non-zero pattern at a fixed random point
+/// (fixed, so that every workspace of a system factors alike and tracking stays bit-identical
+/// for any thread count), where a structural non-zero is zero with probability zero.
+fn column_order<S: System + ?Sized>(system: &S) -> Lu {
+    let (n, m) = (system.nvars(), system.nparams());
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x1u64);
+    let mut random = |k: usize| -> Vec<C64> {
+        (0..k)
+            .map(|_| C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)))
+            .collect()
+    };
+    let (x, p) = (random(n), random(m));
+    let (mut f, mut jac) = (vec![C64::new(0.0, 0.0); n], vec![C64::new(0.0, 0.0); n * n]);
+    system.evaluate(&x, &p, &mut f, &mut jac);
+    Lu::sparsest_first(&jac, n)
 }
