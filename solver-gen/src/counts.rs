@@ -155,6 +155,42 @@ pub struct Outcome {
     pub stagnation_loops: usize,
     /// Path jumps onto known solutions detected (`MonodromyResult::edge_conflicts`).
     pub edge_conflicts: u64,
+    /// Time earlier processes spent on this class, when it resumed from their saved state;
+    /// the result records it plus this process's time.
+    pub earlier: Spent,
+}
+
+/// Wall-clock and CPU seconds spent on a class.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Spent {
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+}
+
+impl Spent {
+    /// `self` plus the time since `clock`, read now.
+    pub fn plus_since(self, clock: &Clock) -> Spent {
+        Spent {
+            wall_seconds: self.wall_seconds + clock.wall.elapsed().as_secs_f64(),
+            cpu_seconds: self.cpu_seconds + cpu_seconds() - clock.cpu,
+        }
+    }
+}
+
+/// When a class started in this process: wall clock and process CPU time.
+#[derive(Clone, Copy, Debug)]
+pub struct Clock {
+    wall: std::time::Instant,
+    cpu: f64,
+}
+
+impl Clock {
+    pub fn start() -> Self {
+        Clock {
+            wall: std::time::Instant::now(),
+            cpu: cpu_seconds(),
+        }
+    }
 }
 
 /// The file written for one finished job.
@@ -187,6 +223,8 @@ pub struct ClassResult {
     /// recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub edge_conflicts: Option<u64>,
+    /// Time spent on the class, summed over every process that worked on it when it resumed
+    /// from a loop state (time before a resume from a `.partial.ron` checkpoint is not known).
     pub wall_seconds: f64,
     pub cpu_seconds: f64,
 }
@@ -318,13 +356,14 @@ where
     let total = todo.len();
     for (done, job) in todo.into_iter().enumerate() {
         let seed = job.seed(base_seed);
-        let (wall, cpu) = (std::time::Instant::now(), cpu_seconds());
+        let clock = Clock::start();
         let outcome = solve(job, seed).map_err(|message| CountsError::Solve {
             prior: job.row.prior.prior().to_string(),
             views: job.row.views,
             class: job.class,
             message,
         })?;
+        let spent = outcome.earlier.plus_since(&clock);
         let result = ClassResult {
             version: RESULT_VERSION,
             generator_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -344,8 +383,8 @@ where
             stagnation_loops: Some(outcome.stagnation_loops),
             failed_paths: Some(outcome.failed_paths),
             edge_conflicts: Some(outcome.edge_conflicts),
-            wall_seconds: wall.elapsed().as_secs_f64(),
-            cpu_seconds: cpu_seconds() - cpu,
+            wall_seconds: spent.wall_seconds,
+            cpu_seconds: spent.cpu_seconds,
         };
         let text = serde_json::to_string_pretty(&result).expect("results serialise");
         write_atomically(&job.path(root), &(text + "\n"))?;

@@ -3,7 +3,7 @@
 
 use crate::generate;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use solver_gen::counts::{self, Job, Outcome, Row, Shard};
+use solver_gen::counts::{self, Clock, Job, Outcome, Row, Shard, Spent};
 use solver_gen::enumeration;
 use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{
@@ -87,12 +87,15 @@ struct FirstGraph {
 }
 
 /// The file of [`graph_path`]: the search's state after its last loop
-/// ([`GraphState`], resumed by `Monodromy::from_state` as if it had not stopped), and, for a
-/// second graph, the first graph's totals.
+/// ([`GraphState`], resumed by `Monodromy::from_state` as if it had not stopped), for a
+/// second graph the first graph's totals, and the time spent on the class up to the save
+/// (zero in files written before session 17).
 #[derive(Debug, serde::Serialize, serde::Deserialize)]
 struct SavedGraph {
     first: Option<FirstGraph>,
     state: GraphState,
+    #[serde(default)]
+    spent: Spent,
 }
 
 /// [`SavedGraph`] by reference, so that saving does not copy the state.
@@ -100,12 +103,17 @@ struct SavedGraph {
 struct SavedGraphRef<'a> {
     first: Option<FirstGraph>,
     state: &'a GraphState,
+    spent: Spent,
 }
 
-fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState) {
-    let written = ron::to_string(&SavedGraphRef { first, state })
-        .map_err(|e| e.to_string())
-        .and_then(|text| solvers::atomic::write(path, &text).map_err(|e| e.to_string()));
+fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState, spent: Spent) {
+    let written = ron::to_string(&SavedGraphRef {
+        first,
+        state,
+        spent,
+    })
+    .map_err(|e| e.to_string())
+    .and_then(|text| solvers::atomic::write(path, &text).map_err(|e| e.to_string()));
     if let Err(e) = written {
         eprintln!("loop state not saved: {e}");
     }
@@ -124,10 +132,16 @@ fn load_graph(path: &Path) -> Result<Option<SavedGraph>, String> {
     }
 }
 
-/// A hook that saves the state after each loop to `path`.
-fn graph_saver(path: &Path, first: Option<FirstGraph>) -> LoopCheckpointHook {
+/// A hook that saves the state after each loop to `path`, with the time spent on the class:
+/// `earlier` by the processes before this one, and this one's since `clock`.
+fn graph_saver(
+    path: &Path,
+    first: Option<FirstGraph>,
+    earlier: Spent,
+    clock: Clock,
+) -> LoopCheckpointHook {
     let path = path.to_path_buf();
-    std::sync::Arc::new(move |state| save_graph(&path, first, state))
+    std::sync::Arc::new(move |state| save_graph(&path, first, state, earlier.plus_since(&clock)))
 }
 
 /// Where a class in flight reports: its checkpoint files and its progress hook.
@@ -201,6 +215,13 @@ fn solve(
     let form = Formulation::new(prior, job.row.views, job.row.param(), job.kept.clone())
         .map_err(|e| e.to_string())?;
     let name = format!("{}_M{}_class{}", prior, job.row.views, job.class);
+    let clock = Clock::start();
+    let saved = if trace {
+        None
+    } else {
+        load_graph(&hooks.graph)?
+    };
+    let earlier = saved.as_ref().map_or(Spent::default(), |s| s.spent);
     let opts = MonodromyOptions {
         seed,
         stagnation_loops,
@@ -208,23 +229,19 @@ fn solve(
         checkpoint: (!trace).then(|| {
             generate::checkpointer(&form, &form.dropped_names(), seed, &name, &hooks.partial)
         }),
-        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, None)),
+        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, None, earlier, clock)),
         ..Default::default()
     };
     let second = |first: FirstGraph| MonodromyOptions {
         seed: counts::second_seed(seed),
         checkpoint: None,
-        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, Some(first))),
+        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, Some(first), earlier, clock)),
         ..opts.clone()
-    };
-    let saved = if trace {
-        None
-    } else {
-        load_graph(&hooks.graph)?
     };
     if let Some(SavedGraph {
         first: Some(first),
         state,
+        ..
     }) = &saved
     {
         eprintln!(
@@ -233,7 +250,7 @@ fn solve(
             hooks.graph.display()
         );
         let more = generate::resume(&form, state, &second(*first))?;
-        return Ok(outcome(first, &more, stagnation_loops));
+        return Ok(outcome(first, &more, stagnation_loops, earlier));
     }
     let (result, report) = if let Some(SavedGraph { state, .. }) = &saved {
         if state.seed != seed {
@@ -282,7 +299,7 @@ fn solve(
     };
     if report.is_none() && result.may_hide_solutions() {
         let more = generate::extend(&form, &result.parameters, &result.solutions, &second(first))?;
-        return Ok(outcome(&first, &more, stagnation_loops));
+        return Ok(outcome(&first, &more, stagnation_loops, earlier));
     }
     Ok(Outcome {
         solutions: first.count as u64,
@@ -292,11 +309,17 @@ fn solve(
         failed_paths: first.failed as u64,
         edge_conflicts: first.conflicts as u64,
         stagnation_loops,
+        earlier,
     })
 }
 
 /// The uncertified outcome of a first graph and a second one: the larger fibre, all paths.
-fn outcome(first: &FirstGraph, more: &MonodromyResult, stagnation_loops: usize) -> Outcome {
+fn outcome(
+    first: &FirstGraph,
+    more: &MonodromyResult,
+    stagnation_loops: usize,
+    earlier: Spent,
+) -> Outcome {
     Outcome {
         solutions: first.count.max(more.count()) as u64,
         certified: false,
@@ -305,6 +328,7 @@ fn outcome(first: &FirstGraph, more: &MonodromyResult, stagnation_loops: usize) 
         failed_paths: (first.failed + more.failed_paths) as u64,
         edge_conflicts: (first.conflicts + more.edge_conflicts) as u64,
         stagnation_loops,
+        earlier,
     }
 }
 

@@ -175,14 +175,18 @@ fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
     }
 }
 
-/// The fields of the one result file under `dir` that an exact resume must reproduce.
-fn record(dir: &Path) -> Vec<serde_json::Value> {
+/// The one result file under `dir`.
+fn result(dir: &Path) -> serde_json::Value {
     let file = walk(dir)
         .into_iter()
         .find(|p| p.extension().is_some_and(|e| e == "json"))
         .expect("a result file");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
+}
+
+/// The fields of the one result file under `dir` that an exact resume must reproduce.
+fn record(dir: &Path) -> Vec<serde_json::Value> {
+    let v = result(dir);
     [
         "solutions",
         "paths_tracked",
@@ -202,9 +206,27 @@ fn a_class_killed_between_loops_continues_exactly_where_it_stopped() {
     let expected = record(&reference);
 
     kill_once_saved(&killed, &m3, graphs);
+    // The saved state carries the time spent so far, and the result adds the rerun's to it:
+    // with the saved wall time set to 10⁶ s, the result's lies between 10⁶ s and 10⁶ s plus
+    // the rerun's whole life.
+    let graph = &graphs(&killed)[0];
+    let text = std::fs::read_to_string(graph).unwrap();
+    let at = text
+        .find("spent:(wall_seconds:")
+        .expect("the state records its time");
+    let end = at + text[at..].find(',').unwrap();
+    let edited = format!("{}spent:(wall_seconds:1e6{}", &text[..at], &text[end..]);
+    std::fs::write(graph, edited).unwrap();
 
+    let clock = Instant::now();
     let log = rerun(&killed, &m3);
+    let rerun_seconds = clock.elapsed().as_secs_f64();
     assert!(log.contains("resuming after loop"), "{log}");
+    let wall = result(&killed)["wall_seconds"].as_f64().unwrap();
+    assert!(
+        (1e6..=1e6 + rerun_seconds).contains(&wall),
+        "{wall} after {rerun_seconds} s"
+    );
     // Not only the same count: the same paths, so nothing was tracked twice.
     assert_eq!(record(&killed), expected);
     assert_eq!(merged(&killed), merged(&reference));
