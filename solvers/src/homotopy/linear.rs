@@ -80,8 +80,9 @@ pub(crate) fn lu_solve(a: &[C64], n: usize, piv: &[usize], b: &mut [C64]) {
 /// the elimination meets. A solve returns `A⁻¹b` in the original column order.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Lu {
-    n: usize,
     order: Vec<usize>,
+    /// Whether `order` is not the natural one (else rows and solutions need no permuting).
+    permuted: bool,
     piv: Vec<usize>,
     /// One row (or right-hand side) of scratch for the permutations.
     tmp: Vec<C64>,
@@ -103,7 +104,7 @@ impl Lu {
             seen.iter().copied().eq(0..n)
         });
         Lu {
-            n,
+            permuted: order.iter().enumerate().any(|(c, &o)| c != o),
             order,
             piv: vec![0; n],
             tmp: vec![C64::new(0.0, 0.0); n],
@@ -136,14 +137,14 @@ impl Lu {
 
     /// Size of the matrix.
     pub fn n(&self) -> usize {
-        self.n
+        self.order.len()
     }
 
     /// Factors `a` (row-major `n × n`) in place: its columns are permuted into the elimination
     /// order, then [`lu_factor`]ed.
     pub fn factor(&mut self, a: &mut [C64]) -> Result<(), ZeroPivot> {
-        let n = self.n;
-        if self.order.iter().enumerate().any(|(c, &o)| c != o) {
+        let n = self.n();
+        if self.permuted {
             for row in a[..n * n].chunks_exact_mut(n) {
                 for (t, &o) in self.tmp.iter_mut().zip(&self.order) {
                     *t = row[o];
@@ -156,12 +157,14 @@ impl Lu {
 
     /// Solves `A·y = b` in place with the factors [`factor`](Self::factor) left in `a`.
     pub fn solve(&mut self, a: &[C64], b: &mut [C64]) {
-        let n = self.n;
+        let n = self.n();
         lu_solve(a, n, &self.piv, b);
-        for (&z, &o) in b[..n].iter().zip(&self.order) {
-            self.tmp[o] = z;
+        if self.permuted {
+            for (&z, &o) in b[..n].iter().zip(&self.order) {
+                self.tmp[o] = z;
+            }
+            b[..n].copy_from_slice(&self.tmp);
         }
-        b[..n].copy_from_slice(&self.tmp);
     }
 }
 
@@ -224,9 +227,11 @@ mod tests {
         let n = 10;
         let mut a = vec![C64::new(0.0, 0.0); n * n];
         for r in 0..n {
+            // Each block column gets at least one non-zero, so the matrix is nonsingular.
             let block = if r < 5 { 0..3 } else { 3..6 };
+            let diagonal = block.start + r % 3;
             for c in block.chain(6..n) {
-                if c >= 6 || rng.gen_bool(0.7) || c == r % 3 + if r < 5 { 0 } else { 3 } {
+                if c >= 6 || rng.gen_bool(0.7) || c == diagonal {
                     a[r * n + c] = C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
                 }
             }

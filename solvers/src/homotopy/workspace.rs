@@ -45,8 +45,10 @@ impl Workspace {
     pub fn new<S: System + ?Sized>(system: &S) -> Self {
         let (n, m) = (system.nvars(), system.nparams());
         let z = C64::new(0.0, 0.0);
+        let (mut f, mut jac) = (vec![z; n], vec![z; n * n]);
+        let lu = column_order(system, &mut f, &mut jac);
         Workspace {
-            lu: column_order(system),
+            lu,
             n,
             m,
             x: vec![z; n],
@@ -58,8 +60,8 @@ impl Workspace {
             xser2: vec![Series::default(); n],
             pser2: vec![Series::default(); m],
             fser2: vec![Series::default(); n],
-            f: vec![z; n],
-            jac: vec![z; n * n],
+            f,
+            jac,
             p: vec![z; m],
             dp: vec![z; m],
             col: vec![z; n],
@@ -70,17 +72,16 @@ impl Workspace {
 
 /// The elimination order of `system`'s Jacobian: its non-zero pattern at a fixed random point
 /// (fixed, so that every workspace of a system factors alike and tracking stays bit-identical
-/// for any thread count), where a structural non-zero is zero with probability zero.
-fn column_order<S: System + ?Sized>(system: &S) -> Lu {
-    let (n, m) = (system.nvars(), system.nparams());
+/// for any thread count), where a structural non-zero is zero with probability zero. `f` and
+/// `jac` are the workspace's buffers, evaluated into.
+fn column_order<S: System + ?Sized>(system: &S, f: &mut [C64], jac: &mut [C64]) -> Lu {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x1u64);
     let mut random = |k: usize| -> Vec<C64> {
         (0..k)
             .map(|_| C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)))
             .collect()
     };
-    let (x, p) = (random(n), random(m));
-    let (mut f, mut jac) = (vec![C64::new(0.0, 0.0); n], vec![C64::new(0.0, 0.0); n * n]);
-    system.evaluate(&x, &p, &mut f, &mut jac);
-    Lu::sparsest_first(&jac, n)
+    let (x, p) = (random(system.nvars()), random(system.nparams()));
+    system.evaluate(&x, &p, f, jac);
+    Lu::sparsest_first(jac, system.nvars())
 }
