@@ -508,7 +508,8 @@ impl System for Reciprocal {
 /// `p(t) = 2.5·10⁻⁷ + 10⁻⁶·((t − ½)² − ¼) + 10⁻¹⁰i` (start and target alike, bent): the root
 /// `1/p` grows from `4·10⁶` to `10¹⁰` and back, past `AT_INFINITY_NORM` for `|t − ½| < 0.1`.
 /// In affine coordinates the path stops at infinity at every re-run; in projective coordinates
-/// `(y, z) ∝ (1, p)` it is an ordinary loop back to its start.
+/// `(y, z) ∝ (1, p)` it is an ordinary loop back to its start, tracked right after the first
+/// affine attempt.
 #[test]
 fn a_path_through_infinity_is_tracked_in_projective_coordinates() {
     let (gamma, delta) = (1e-6, c(0.0, 1e-10));
@@ -528,10 +529,9 @@ fn a_path_through_infinity_is_tracked_in_projective_coordinates() {
         (r.x[0] - start[0]).norm() <= 1e-12 * start[0].norm(),
         "{r:?}"
     );
-    assert!(
-        r.attempts > affine.retries + 1,
-        "the affine attempts count: {r:?}"
-    );
+    // A path that stops at infinity goes to projective coordinates at once: one affine
+    // attempt, then one projective one, no affine re-runs in between.
+    assert_eq!(r.attempts, 2, "{r:?}");
 }
 
 /// The predictor error target after a step (docs/homotopy.md §Step size): an estimate of `ω`

@@ -180,11 +180,11 @@ pub struct TrackerOptions {
     pub detour: bool,
     /// Seed of the re-run bends (combined with the path index: deterministic).
     pub seed: u64,
-    /// Whether a path that still fails after its re-runs (or stops at infinity or singular
-    /// before `t = 1`) is tracked once more, with the same re-runs, in the multiprojective
-    /// coordinates of the system's [`projective_groups`](System::projective_groups)
-    /// ([`Projective`](super::Projective), docs/homotopy.md §Projective re-runs). Along the
-    /// same parameter path, so the endpoint is the one the affine path leads to.
+    /// Whether a failed path is tracked once more, with the same re-runs, in the
+    /// multiprojective coordinates of the system's [`projective_groups`](System::projective_groups)
+    /// ([`Projective`](super::Projective), docs/homotopy.md §Projective re-runs), along the
+    /// same parameter path, so the endpoint is the one the affine path leads to: right after a
+    /// first attempt that stops at infinity, otherwise after the affine re-runs.
     pub projective: bool,
 }
 
@@ -541,6 +541,11 @@ fn attempt<S: System + ?Sized>(
 /// Tracks one start solution along `path` with a caller-provided workspace; `index`
 /// decorrelates the re-run bends of different paths. Allocates only the returned endpoint and,
 /// for a re-run, its bend (and, for a projective re-run, its system and workspace).
+///
+/// The order of the re-runs (docs/homotopy.md §Re-runs): a first attempt that ends at infinity
+/// is re-run in projective coordinates at once, and in affine coordinates (detours, bends) only
+/// if that fails too; any other failed first attempt takes the affine re-runs first and the
+/// projective one last.
 pub fn track_with<S: System + ?Sized>(
     system: &S,
     ws: &mut Workspace,
@@ -550,11 +555,27 @@ pub fn track_with<S: System + ?Sized>(
     index: u64,
 ) -> Result<PathResult, HomotopyError> {
     check_sizes(system, ws, start, path)?;
-    let affine = track_affine(system, ws, start, path, opts, index)?;
+    let first = track_affine(system, ws, start, path, opts, index, None)?;
+    if !worth_rerunning(first.status, first.t) {
+        return Ok(first);
+    }
+    if opts.projective && first.status == PathStatus::AtInfinity {
+        let (projective, spent) = track_projective(system, start, path, opts, index)?;
+        if let Some(r) = projective {
+            return Ok(Work::of(&first).plus(spent).added_to(r));
+        }
+        let affine = track_affine(system, ws, start, path, opts, index, Some(&first))?;
+        return Ok(spent.added_to(affine));
+    }
+    let affine = track_affine(system, ws, start, path, opts, index, Some(&first))?;
     if !opts.projective || !worth_rerunning(affine.status, affine.t) {
         return Ok(affine);
     }
-    track_projective(system, start, path, opts, index, affine)
+    let (projective, spent) = track_projective(system, start, path, opts, index)?;
+    Ok(match projective {
+        Some(r) => Work::of(&affine).plus(spent).added_to(r),
+        None => spent.added_to(affine),
+    })
 }
 
 /// Whether a path ending with `status` at `t` is re-run: a failure, a path at infinity (it
@@ -565,35 +586,70 @@ fn worth_rerunning(status: PathStatus, t: f64) -> bool {
         || status == PathStatus::Singular && t < 1.0
 }
 
-/// The re-run of a path that ended as `affine` in the multiprojective coordinates of the
-/// system's groups (docs/homotopy.md §Projective re-runs); `affine`, with the re-run's work
-/// added, when there are no groups or the re-run does no better. A successful endpoint beyond
-/// `at_infinity_norm` in affine coordinates is at infinity.
+/// The work of a tracking run (steps, rejected steps, attempts), to add to the result of
+/// another run of the same path.
+#[derive(Clone, Copy, Default)]
+struct Work {
+    steps: usize,
+    rejected: usize,
+    attempts: usize,
+}
+
+impl Work {
+    fn of(r: &PathResult) -> Self {
+        Work {
+            steps: r.steps,
+            rejected: r.rejected,
+            attempts: r.attempts,
+        }
+    }
+
+    fn plus(self, o: Work) -> Self {
+        Work {
+            steps: self.steps + o.steps,
+            rejected: self.rejected + o.rejected,
+            attempts: self.attempts + o.attempts,
+        }
+    }
+
+    /// `r` with this work added.
+    fn added_to(self, mut r: PathResult) -> PathResult {
+        r.steps += self.steps;
+        r.rejected += self.rejected;
+        r.attempts += self.attempts;
+        r
+    }
+}
+
+/// The re-run of a path in the multiprojective coordinates of the system's groups
+/// (docs/homotopy.md §Projective re-runs), with its work: `None` when there are no groups or
+/// the re-run ends no better than a failure. A successful endpoint beyond `at_infinity_norm`
+/// in affine coordinates is at infinity.
 fn track_projective<S: System + ?Sized>(
     system: &S,
     start: &[C64],
     path: &ParameterPath,
     opts: &TrackerOptions,
     index: u64,
-    mut affine: PathResult,
-) -> Result<PathResult, HomotopyError> {
+) -> Result<(Option<PathResult>, Work), HomotopyError> {
     let groups = system.projective_groups();
+    let none = Ok((None, Work::default()));
     if groups.is_empty() {
-        return Ok(affine);
+        return none;
     }
     let Ok(proj) = Projective::new(system, &groups, start) else {
-        return Ok(affine);
+        return none;
     };
     let Ok(lifted) = proj.lift(start) else {
-        return Ok(affine);
+        return none;
     };
     let mut pws = Workspace::new(&proj);
-    let r = track_affine(&proj, &mut pws, &lifted, path, opts, index)?;
-    affine.steps += r.steps;
-    affine.rejected += r.rejected;
-    affine.attempts += r.attempts;
+    let mut r = track_affine(&proj, &mut pws, &lifted, path, opts, index, None)?;
     if worth_rerunning(r.status, r.t) {
-        return Ok(affine);
+        r = track_affine(&proj, &mut pws, &lifted, path, opts, index, Some(&r))?;
+    }
+    if worth_rerunning(r.status, r.t) {
+        return Ok((None, Work::of(&r)));
     }
     let x = proj.project(&r.x);
     let status = if r.status == PathStatus::Success && endgame::max_abs(&x) > opts.at_infinity_norm
@@ -602,17 +658,11 @@ fn track_projective<S: System + ?Sized>(
     } else {
         r.status
     };
-    Ok(PathResult {
-        status,
-        x,
-        steps: affine.steps,
-        rejected: affine.rejected,
-        attempts: affine.attempts,
-        ..r
-    })
+    Ok((Some(PathResult { status, x, ..r }), Work::default()))
 }
 
-/// [`track_with`] in the system's own coordinates: the first attempt and its re-runs.
+/// The affine attempts of a path in the system's own coordinates: the first attempt alone
+/// (`first = None`), or the re-runs after that `first` attempt failed.
 fn track_affine<S: System + ?Sized>(
     system: &S,
     ws: &mut Workspace,
@@ -620,11 +670,27 @@ fn track_affine<S: System + ?Sized>(
     path: &ParameterPath,
     opts: &TrackerOptions,
     index: u64,
+    first: Option<&PathResult>,
 ) -> Result<PathResult, HomotopyError> {
     let mut counters = Counters::default();
     let mut bend: Option<Vec<C64>> = path.bend.clone();
     let mut run_opts = opts.clone();
     let (mut attempts, mut side) = (0, 0i8);
+    if let Some(f) = first {
+        if f.attempts > opts.retries {
+            return Ok(f.clone());
+        }
+        (counters.steps, counters.rejected, attempts) = (f.steps, f.rejected, f.attempts);
+        next_rerun(
+            path,
+            opts,
+            index,
+            attempts,
+            &mut run_opts,
+            &mut bend,
+            &mut side,
+        );
+    }
     let predictor = opts.predictor.resolve(system, ws);
     let extendable = system.evaluate_value_extended(start, &path.start, &mut ws.f);
     loop {
@@ -643,24 +709,44 @@ fn track_affine<S: System + ?Sized>(
             extendable,
             &mut counters,
         );
-        if !worth_rerunning(status, t) || attempts > opts.retries {
+        if first.is_none() || !worth_rerunning(status, t) || attempts > opts.retries {
             let mut r = result(&hom, ws, status, t, &counters, attempts, opts);
             r.detour = side;
             return Ok(r);
         }
-        // Re-run more carefully, through complex t or along a new random bend only where
-        // allowed (docs/homotopy.md §Re-runs).
-        run_opts = endgame::careful(&run_opts);
-        if opts.detour && path.bend.is_none() && attempts <= 2 {
-            side = if attempts == 1 { 1 } else { -1 };
-            bend = path.detour(f64::from(side)).and_then(|d| d.bend);
-        } else if opts.rerun_bend {
-            side = 0;
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-                opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
-            );
-            bend = Some(random_bend(path, &mut rng));
-        }
+        next_rerun(
+            path,
+            opts,
+            index,
+            attempts,
+            &mut run_opts,
+            &mut bend,
+            &mut side,
+        );
+    }
+}
+
+/// The settings of the re-run after `attempts` attempts: more careful, through complex `t` or
+/// along a new random bend only where allowed (docs/homotopy.md §Re-runs).
+fn next_rerun(
+    path: &ParameterPath,
+    opts: &TrackerOptions,
+    index: u64,
+    attempts: usize,
+    run_opts: &mut TrackerOptions,
+    bend: &mut Option<Vec<C64>>,
+    side: &mut i8,
+) {
+    *run_opts = endgame::careful(run_opts);
+    if opts.detour && path.bend.is_none() && attempts <= 2 {
+        *side = if attempts == 1 { 1 } else { -1 };
+        *bend = path.detour(f64::from(*side)).and_then(|d| d.bend);
+    } else if opts.rerun_bend {
+        *side = 0;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+            opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
+        );
+        *bend = Some(random_bend(path, &mut rng));
     }
 }
 

@@ -675,3 +675,75 @@ fn an_anchored_solve_from_nearby_cameras_returns_the_true_ones() {
     }
     assert!(found >= 17, "the true K in {found} of 20 scenes");
 }
+
+/// Scene 163 of the noiseless degenerate evaluation with seed 0 (docs/evaluation.md §Reference
+/// run), whose truth the online solver lost until session 18: the straight path of its start
+/// solution (found by tracking the truth back to the start parameters) leaves through infinity
+/// at `t ≈ 0.96`, and both detours through complex `t` jumped to other solutions. With the
+/// projective re-run first (docs/homotopy.md §Re-runs) the online options reach the truth.
+#[test]
+fn a_path_through_infinity_keeps_the_truth_of_degenerate_scene_163() {
+    use crate::homotopy::track;
+    let cfg = SceneConfig {
+        layout: scene::Layout::KruppaDegenerate,
+        ..SceneConfig::paper("fguv0").unwrap()
+    };
+    let s8 = crate::evaluate::clean_scene(&cfg, 0, 163).unwrap();
+    let five = |a: &[[f64; 2]; 8]| -> [[f64; 2]; 5] { std::array::from_fn(|q| a[q]) };
+    let sc: Scene<5> = Scene {
+        intrinsics: s8.intrinsics,
+        k: s8.k,
+        poses: s8.poses,
+        world: std::array::from_fn(|q| s8.world[q]),
+        depths: s8.depths.map(|r| std::array::from_fn(|q| r[q])),
+        clean: s8.clean.map(|v| five(&v)),
+        points: s8.points.map(|v| five(&v)),
+    };
+    // The evaluation conditions by the points' bounding box (no frame).
+    let frame = ImageFrame::from_points(sc.points.iter().flatten()).unwrap();
+    let norm = Normalisation::new(&KnownIntrinsics::default(), &frame).unwrap();
+    let solver = crate::fguv0::solver().unwrap();
+    let sys = crate::generated::fguv0::DepthEquations;
+    let truth: Vec<C64> = true_unknowns(&sc, Prior::Fguv0, &norm)
+        .iter()
+        .map(|&r| C64::new(r, 0.0))
+        .collect();
+    let p1 = target(&norm, &sc.points);
+    let dist = |a: &[C64], b: &[C64]| {
+        a.iter()
+            .zip(b)
+            .map(|(u, v)| (u - v).norm() / v.norm().max(1.0))
+            .fold(0.0, f64::max)
+    };
+    // Independently: the truth tracked back with small steps lands on one start solution.
+    let careful = TrackerOptions {
+        max_step: 0.01,
+        predictor_error_target: 1e-6,
+        ..TrackerOptions::default()
+    };
+    let back = ParameterPath::segment(p1.clone(), solver.start.parameters.clone());
+    let b = track(&sys, &truth, &back, &careful).unwrap();
+    let (i, d) = solver
+        .start
+        .solutions
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (i, dist(&b.x, s)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    assert!(d < 1e-8, "back-tracked truth {d:e} from start {i}: {b:?}");
+    let forward = ParameterPath::segment(solver.start.parameters.clone(), p1);
+    let start = &solver.start.solutions[i];
+    let mut ws = Workspace::new(&sys);
+    let online = SolveOptions::default().tracker;
+    let first = TrackerOptions {
+        retries: 0,
+        projective: false,
+        ..online.clone()
+    };
+    let r = track_with(&sys, &mut ws, start, &forward, &first, i as u64).unwrap();
+    assert!(r.status == PathStatus::AtInfinity && r.t < 1.0, "{r:?}");
+    let r = track_with(&sys, &mut ws, start, &forward, &online, i as u64).unwrap();
+    assert_eq!(r.status, PathStatus::Success, "{r:?}");
+    assert!(dist(&r.x, &truth) < 1e-8, "{r:?}");
+}
