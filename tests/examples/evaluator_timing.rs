@@ -1,7 +1,8 @@
 //! Minimum over 300 batches of 200 calls of `evaluate` and `evaluate_dp`, generic formulation
 //! against the generated modules, and of the generated modules' four-term and three-term series
-//! evaluations (the two passes of the Padé predictor): the minimum is robust to the load of a
-//! shared machine.
+//! evaluations (the two passes of the Padé predictor), and of their values in f64 and in
+//! double-double (`evaluate_value_extended`, the corrector's residual after a stall): the
+//! minimum is robust to the load of a shared machine.
 //!
 //! `cargo run --release -p autocal-tests --example evaluator_timing`
 
@@ -69,6 +70,27 @@ fn series_times(sys: &dyn System, x: &[C64], p: &[C64], dp: &[C64]) -> (f64, f64
     (best4 * 1e9, best3 * 1e9)
 }
 
+/// Minimum time per call of `evaluate_value` and `evaluate_value_extended`, ns.
+fn value_times(sys: &dyn System, x: &[C64], p: &[C64]) -> (f64, f64) {
+    let mut f = vec![C64::default(); sys.nvars()];
+    let (mut best, mut best_dd) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..300 {
+        let t = Instant::now();
+        for _ in 0..200 {
+            sys.evaluate_value(black_box(x), black_box(p), &mut f);
+            black_box(&f);
+        }
+        best = best.min(t.elapsed().as_secs_f64() / 200.0);
+        let t = Instant::now();
+        for _ in 0..200 {
+            sys.evaluate_value_extended(black_box(x), black_box(p), &mut f);
+            black_box(&f);
+        }
+        best_dd = best_dd.min(t.elapsed().as_secs_f64() / 200.0);
+    }
+    (best * 1e9, best_dd * 1e9)
+}
+
 fn main() {
     let gens: [(&str, &dyn System); 3] = [
         ("fguv0", &generated::fguv0::DepthEquations),
@@ -91,6 +113,11 @@ fn main() {
         println!(
             "{name}: generated series, four terms {s4:.0} ns, three terms {s3:.0} ns ({:.2}x)",
             s4 / s3
+        );
+        let (v, vdd) = value_times(g, &x, &p);
+        println!(
+            "{name}: generated value, f64 {v:.0} ns, double-double {vdd:.0} ns ({:.1}x)",
+            vdd / v
         );
     }
 }

@@ -86,14 +86,20 @@ impl Dd {
     }
 }
 
+/// The "sloppy" addition of Hida, Li & Bailey (2001, §3): one two-sum of the high parts, the
+/// low parts added in f64. Its error is `O(ε²·(|a| + |b|))`, relative to the *operands*
+/// rather than to the sum (the "IEEE" variant, which two-sums the low parts too, bounds it by
+/// `O(ε²·|a + b|)`). A residual needs no more: the f64 floor it removes is `κ·ε` relative to
+/// the terms of `F`, and this leaves `κ·ε²` relative to the same terms
+/// (`sums_are_accurate_relative_to_their_terms`). It halves the cost of an addition, and
+/// additions are about half of a double-double residual's operations (docs/homotopy.md
+/// §Extended precision).
 impl Add for Dd {
     type Output = Dd;
     #[inline(always)]
     fn add(self, b: Dd) -> Dd {
         let (s, e) = two_sum(self.hi, b.hi);
-        let (t, f) = two_sum(self.lo, b.lo);
-        let (s, e) = fast_two_sum(s, e + t);
-        Dd::renormalised(s, e + f)
+        Dd::renormalised(s, e + (self.lo + b.lo))
     }
 }
 
@@ -300,6 +306,42 @@ mod tests {
             let sum = (da * db + dc) - da * db;
             assert_eq!(dd_exact(sum), c as i128);
         }
+    }
+
+    /// What a residual needs of the (sloppy) addition: a sum of products that cancels to a
+    /// tiny remainder is accurate to `O(ε²)` relative to its terms, where f64 leaves `O(ε)`.
+    /// Inputs `k/2⁵²` with integer `k`, so every product is `k₁k₂/2¹⁰⁴` and the exact sum an
+    /// integer multiple of `2⁻¹⁰⁴` in i128.
+    #[test]
+    fn sums_are_accurate_relative_to_their_terms() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let scale = 2f64.powi(52);
+        let eps = 2f64.powi(-53);
+        let (mut worst_dd, mut worst_f64) = (0.0_f64, 0.0_f64);
+        for _ in 0..1000 {
+            let k: [(i64, i64); 8] = std::array::from_fn(|_| {
+                let r = 1_i64 << 52;
+                (rng.gen_range(-r..r), rng.gen_range(-r..r))
+            });
+            let ab = k.map(|(a, b)| (a as f64 / scale, b as f64 / scale));
+            // Σ aᵢbᵢ minus its f64 value: the cancellation of a residual near a root.
+            let f64_sum: f64 = ab.iter().map(|&(a, b)| a * b).sum();
+            let dd_sum = ab.iter().fold(Dd::default(), |s, &(a, b)| {
+                s + Dd::from_f64(a) * Dd::from_f64(b)
+            }) - Dd::from_f64(f64_sum);
+            let exact = k.iter().map(|&(a, b)| a as i128 * b as i128).sum::<i128>()
+                - (f64_sum * 2f64.powi(104)) as i128;
+            let exact = exact as f64 / 2f64.powi(104);
+            let terms: f64 = ab.iter().map(|&(a, b)| (a * b).abs()).sum();
+            worst_dd = worst_dd.max((dd_sum.to_f64() - exact).abs() / (eps * eps * terms));
+            worst_f64 = worst_f64.max(exact.abs() / (eps * terms));
+        }
+        assert!(
+            worst_dd <= 16.0,
+            "double-double error {worst_dd} ε²·Σ|terms|"
+        );
+        // The f64 sum is off by up to ~ε·Σ|terms|: what the double-double removes.
+        assert!(worst_f64 > 1.0, "f64 error only {worst_f64} ε·Σ|terms|");
     }
 
     /// The cancellation an f64 residual suffers: `(1 + δ)² − 1 − 2δ = δ²` for `δ = 2⁻³⁰` is
