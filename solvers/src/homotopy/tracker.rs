@@ -673,23 +673,18 @@ fn track_affine<S: System + ?Sized>(
     first: Option<&PathResult>,
 ) -> Result<PathResult, HomotopyError> {
     let mut counters = Counters::default();
-    let mut bend: Option<Vec<C64>> = path.bend.clone();
-    let mut run_opts = opts.clone();
-    let (mut attempts, mut side) = (0, 0i8);
+    let mut run = Rerun {
+        opts: opts.clone(),
+        bend: path.bend.clone(),
+        side: 0,
+    };
+    let mut attempts = 0;
     if let Some(f) = first {
         if f.attempts > opts.retries {
             return Ok(f.clone());
         }
         (counters.steps, counters.rejected, attempts) = (f.steps, f.rejected, f.attempts);
-        next_rerun(
-            path,
-            opts,
-            index,
-            attempts,
-            &mut run_opts,
-            &mut bend,
-            &mut side,
-        );
+        run.advance(path, opts, index, attempts);
     }
     let predictor = opts.predictor.resolve(system, ws);
     let extendable = system.evaluate_value_extended(start, &path.start, &mut ws.f);
@@ -698,55 +693,54 @@ fn track_affine<S: System + ?Sized>(
         let hom = Homotopy {
             sys: system,
             path,
-            bend: bend.as_deref(),
+            bend: run.bend.as_deref(),
         };
         let (status, t) = attempt(
             &hom,
             ws,
             start,
-            &run_opts,
+            &run.opts,
             predictor,
             extendable,
             &mut counters,
         );
         if first.is_none() || !worth_rerunning(status, t) || attempts > opts.retries {
             let mut r = result(&hom, ws, status, t, &counters, attempts, opts);
-            r.detour = side;
+            r.detour = run.side;
             return Ok(r);
         }
-        next_rerun(
-            path,
-            opts,
-            index,
-            attempts,
-            &mut run_opts,
-            &mut bend,
-            &mut side,
-        );
+        run.advance(path, opts, index, attempts);
     }
 }
 
-/// The settings of the re-run after `attempts` attempts: more careful, through complex `t` or
-/// along a new random bend only where allowed (docs/homotopy.md §Re-runs).
-fn next_rerun(
-    path: &ParameterPath,
-    opts: &TrackerOptions,
-    index: u64,
-    attempts: usize,
-    run_opts: &mut TrackerOptions,
-    bend: &mut Option<Vec<C64>>,
-    side: &mut i8,
-) {
-    *run_opts = endgame::careful(run_opts);
-    if opts.detour && path.bend.is_none() && attempts <= 2 {
-        *side = if attempts == 1 { 1 } else { -1 };
-        *bend = path.detour(f64::from(*side)).and_then(|d| d.bend);
-    } else if opts.rerun_bend {
-        *side = 0;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-            opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
-        );
-        *bend = Some(random_bend(path, &mut rng));
+/// The settings of an attempt: its tracker options, its bend and the side of its detour.
+struct Rerun {
+    opts: TrackerOptions,
+    bend: Option<Vec<C64>>,
+    side: i8,
+}
+
+impl Rerun {
+    /// The settings of the re-run after `attempts` attempts: more careful, through complex `t`
+    /// or along a new random bend only where allowed (docs/homotopy.md §Re-runs).
+    fn advance(
+        &mut self,
+        path: &ParameterPath,
+        opts: &TrackerOptions,
+        index: u64,
+        attempts: usize,
+    ) {
+        self.opts = endgame::careful(&self.opts);
+        if opts.detour && path.bend.is_none() && attempts <= 2 {
+            self.side = if attempts == 1 { 1 } else { -1 };
+            self.bend = path.detour(f64::from(self.side)).and_then(|d| d.bend);
+        } else if opts.rerun_bend {
+            self.side = 0;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+                opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
+            );
+            self.bend = Some(random_bend(path, &mut rng));
+        }
     }
 }
 
