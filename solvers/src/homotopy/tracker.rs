@@ -559,23 +559,23 @@ pub fn track_with<S: System + ?Sized>(
     if !worth_rerunning(first.status, first.t) {
         return Ok(first);
     }
-    if opts.projective && first.status == PathStatus::AtInfinity {
-        let (projective, spent) = track_projective(system, start, path, opts, index)?;
-        if let Some(r) = projective {
-            return Ok(Work::of(&first).plus(spent).added_to(r));
-        }
-        let affine = track_affine(system, ws, start, path, opts, index, Some(&first))?;
-        return Ok(spent.added_to(affine));
-    }
-    let affine = track_affine(system, ws, start, path, opts, index, Some(&first))?;
+    let projective_first = opts.projective && first.status == PathStatus::AtInfinity;
+    let affine = if projective_first {
+        first
+    } else {
+        track_affine(system, ws, start, path, opts, index, Some(&first))?
+    };
     if !opts.projective || !worth_rerunning(affine.status, affine.t) {
         return Ok(affine);
     }
-    let (projective, spent) = track_projective(system, start, path, opts, index)?;
-    Ok(match projective {
-        Some(r) => Work::of(&affine).plus(spent).added_to(r),
-        None => spent.added_to(affine),
-    })
+    match track_projective(system, start, path, opts, index)? {
+        Ok(r) => Ok(Work::of(&affine).added_to(r)),
+        Err(spent) if projective_first => {
+            let affine = track_affine(system, ws, start, path, opts, index, Some(&affine))?;
+            Ok(spent.added_to(affine))
+        }
+        Err(spent) => Ok(spent.added_to(affine)),
+    }
 }
 
 /// Whether a path ending with `status` at `t` is re-run: a failure, a path at infinity (it
@@ -604,14 +604,6 @@ impl Work {
         }
     }
 
-    fn plus(self, o: Work) -> Self {
-        Work {
-            steps: self.steps + o.steps,
-            rejected: self.rejected + o.rejected,
-            attempts: self.attempts + o.attempts,
-        }
-    }
-
     /// `r` with this work added.
     fn added_to(self, mut r: PathResult) -> PathResult {
         r.steps += self.steps;
@@ -622,18 +614,18 @@ impl Work {
 }
 
 /// The re-run of a path in the multiprojective coordinates of the system's groups
-/// (docs/homotopy.md §Projective re-runs), with its work: `None` when there are no groups or
-/// the re-run ends no better than a failure. A successful endpoint beyond `at_infinity_norm`
-/// in affine coordinates is at infinity.
+/// (docs/homotopy.md §Projective re-runs): its result, or only its work (`Err`) when there are
+/// no groups or the re-run ends no better than a failure. A successful endpoint beyond
+/// `at_infinity_norm` in affine coordinates is at infinity.
 fn track_projective<S: System + ?Sized>(
     system: &S,
     start: &[C64],
     path: &ParameterPath,
     opts: &TrackerOptions,
     index: u64,
-) -> Result<(Option<PathResult>, Work), HomotopyError> {
+) -> Result<Result<PathResult, Work>, HomotopyError> {
     let groups = system.projective_groups();
-    let none = Ok((None, Work::default()));
+    let none = Ok(Err(Work::default()));
     if groups.is_empty() {
         return none;
     }
@@ -649,7 +641,7 @@ fn track_projective<S: System + ?Sized>(
         r = track_affine(&proj, &mut pws, &lifted, path, opts, index, Some(&r))?;
     }
     if worth_rerunning(r.status, r.t) {
-        return Ok((None, Work::of(&r)));
+        return Ok(Err(Work::of(&r)));
     }
     let x = proj.project(&r.x);
     let status = if r.status == PathStatus::Success && endgame::max_abs(&x) > opts.at_infinity_norm
@@ -658,7 +650,7 @@ fn track_projective<S: System + ?Sized>(
     } else {
         r.status
     };
-    Ok((Some(PathResult { status, x, ..r }), Work::default()))
+    Ok(Ok(PathResult { status, x, ..r }))
 }
 
 /// The affine attempts of a path in the system's own coordinates: the first attempt alone
