@@ -15,7 +15,7 @@
 //! - **Re-runs:** a failed path is tracked again from the start with [`careful`] settings, along
 //!   a new random complex bend of relative size [`BEND_SCALE`].
 
-use super::linear::{abs1, inverse_norm_inf, norm_inf};
+use super::linear::{abs1, inverse_norm_inf, max_or_nan, norm_inf};
 use super::predictor::Homotopy;
 use super::tracker::{rel_norm, PathStatus, Precision, TrackerOptions};
 use super::workspace::Workspace;
@@ -173,7 +173,7 @@ pub(crate) fn diagnose<S: System + ?Sized>(
 ) -> (f64, f64, f64) {
     hom.params(t, &mut ws.p);
     hom.evaluate(&ws.x, &ws.p, &mut ws.f, &mut ws.jac, at_ends(opts));
-    let residual = ws.f.iter().map(|&z| z.norm()).fold(0.0, f64::max);
+    let residual = ws.f.iter().map(|&z| z.norm()).fold(0.0, max_or_nan);
     let n = ws.n;
     // Scale columns by max(1, |x_j|) and rows to unit ∞-norm; the Newton correction is solved
     // in the scaled variables and mapped back.
@@ -221,5 +221,5 @@ pub(crate) fn careful(opts: &TrackerOptions) -> TrackerOptions {
 
 /// `‖x‖_∞` (in the `|re| + |im|` modulus).
 pub(crate) fn max_abs(x: &[C64]) -> f64 {
-    x.iter().map(|&z| abs1(z)).fold(0.0, f64::max)
+    x.iter().map(|&z| abs1(z)).fold(0.0, max_or_nan)
 }

@@ -15,6 +15,18 @@ pub(crate) fn abs1(z: C64) -> f64 {
     z.re.abs() + z.im.abs()
 }
 
+/// The larger of `a` and `b`, NaN if either is: `f64::max` drops a NaN, so a norm folded with
+/// it calls a NaN vector small (until session 19 the corrector accepted NaN iterates as
+/// converged, and a path through a region where the system has no value "succeeded" at NaN).
+#[inline]
+pub(crate) fn max_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 /// The matrix was exactly singular (a zero pivot column).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct ZeroPivot;
@@ -172,7 +184,7 @@ impl Lu {
 pub(crate) fn norm_inf(a: &[C64], n: usize) -> f64 {
     (0..n)
         .map(|r| a[r * n..(r + 1) * n].iter().map(|&z| abs1(z)).sum::<f64>())
-        .fold(0.0, f64::max)
+        .fold(0.0, max_or_nan)
 }
 
 /// `‖A⁻¹‖_∞` from the factors, by solving for every unit vector: O(n³), done once per path end.
@@ -188,7 +200,7 @@ pub(crate) fn inverse_norm_inf(a: &[C64], lu: &mut Lu, col: &mut [C64], rowsum: 
             *s += abs1(z);
         }
     }
-    rowsum[..n].iter().copied().fold(0.0, f64::max)
+    rowsum[..n].iter().copied().fold(0.0, max_or_nan)
 }
 
 #[cfg(test)]

@@ -15,6 +15,16 @@ use super::{Series, C64};
 /// the strip swept between the segment and the detour rarely holds another singularity.
 pub const DETOUR: f64 = 0.02;
 
+/// Height of a *wide* detour, the last re-runs of a path that every other attempt lost
+/// (docs/homotopy.md §Wide detours): `|Im τ| ≤ WIDE_DETOUR/4`. On consistent fguv0 instances
+/// the paths that fail every attempt stall near one `t` in every coordinate system, where the
+/// path comes close to infinity, and a detour of height [`DETOUR`] is only `DETOUR·t(1 − t)`
+/// away there (`6e-5` at `t = 0.997`); at five times the height they pass. Wider detours
+/// enclose more singularities, so they permute more paths (a third of a solve's paths would
+/// end on another path's solution with this height for all detours), which is why they come
+/// last.
+pub const WIDE_DETOUR: f64 = 0.1;
+
 /// A (possibly bent) segment from `p₀` to `p₁` in parameter space.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterPath {
@@ -46,20 +56,27 @@ impl ParameterPath {
     }
 
     /// The straight segment taken through complex `t`: `p(t) = p₀ + τ(t)·(p₁ − p₀)` with
-    /// `τ(t) = t + i·side·DETOUR·t(1 − t)`, i.e. the bend `i·side·DETOUR·(p₁ − p₀)`; `None` for a
-    /// bent path. `side = ±1` passes every singularity of the complex `t`-line (a branch point
-    /// where two paths meet, a pole where one diverges) within `DETOUR/4` of the real segment
-    /// on that side, so one of the two sides keeps the straight segment's homotopy class
-    /// (docs/homotopy.md §Re-runs).
-    pub fn detour(&self, side: f64) -> Option<Self> {
+    /// `τ(t) = t + i·σ·H·t(1 − t)`, i.e. the bend `i·σ·H·(p₁ − p₀)`, where `σ = signum(side)`
+    /// and the height `H` is [`DETOUR`] for `side = ±1` and [`WIDE_DETOUR`] for `±2`; `None`
+    /// for a bent path or another `side`. Side `σ` passes every singularity of the complex
+    /// `t`-line (a branch point where two paths meet, a pole where one diverges) within `H/4`
+    /// of the real segment on that side, so one of the two sides keeps the straight segment's
+    /// homotopy class (docs/homotopy.md §Re-runs).
+    pub fn detour(&self, side: i8) -> Option<Self> {
+        let height = match side.abs() {
+            1 => DETOUR,
+            2 => WIDE_DETOUR,
+            _ => return None,
+        };
         if self.bend.is_some() {
             return None;
         }
+        let lift = C64::new(0.0, f64::from(side.signum()) * height);
         let bend = self
             .start
             .iter()
             .zip(&self.target)
-            .map(|(&a, &b)| (b - a) * C64::new(0.0, side * DETOUR))
+            .map(|(&a, &b)| (b - a) * lift)
             .collect();
         Some(ParameterPath::bent(
             self.start.clone(),

@@ -305,6 +305,78 @@ fn detours_through_complex_t_keep_the_paths_apart() {
     assert!(duplicates(&res).iter().all(|d| !d), "{res:?}");
 }
 
+/// [`Quadratic`] with a hole: no value (NaN) at parameters `b` within `HOLE_RADIUS` of
+/// `HOLE`, a stand-in for a region of complex parameters where no attempt can track (the
+/// stalls of docs/homotopy.md §Wide detours).
+struct Holed;
+
+const HOLE: C64 = C64::new(2.0, 0.0);
+const HOLE_RADIUS: f64 = 0.03;
+
+impl System for Holed {
+    fn nvars(&self) -> usize {
+        1
+    }
+    fn nparams(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
+        self.evaluate_value(x, p, f);
+        Quadratic.evaluate(x, p, &mut [C64::default()], jac);
+    }
+    fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
+        Quadratic.evaluate_value(x, p, f);
+        if (p[1] - HOLE).norm() < HOLE_RADIUS {
+            f[0] = c(f64::NAN, f64::NAN);
+        }
+    }
+    fn evaluate_dp(&self, x: &[C64], p: &[C64], dp: &[C64], out: &mut [C64]) {
+        Quadratic.evaluate_dp(x, p, dp, out);
+    }
+    fn evaluate_series(&self, x: &[Series], p: &[Series], f: &mut [Series]) -> bool {
+        Quadratic.evaluate_series(x, p, f)
+    }
+}
+
+#[test]
+fn a_path_blocked_next_to_the_segment_passes_on_a_wide_detour() {
+    // b from 1 to 3 crosses the hole at t = 0.5, where a narrow detour is only
+    // 2·DETOUR·t(1 − t) = 0.01 off the real axis (inside the hole) and a wide one 0.05 (outside
+    // it); steps of at most 0.005 in t cannot step over the hole. The branch point b = −1/4 is
+    // far away, so every side keeps the roots apart.
+    let (p0, p1) = (
+        vec![c(1.0, 0.0), c(1.0, 0.0)],
+        vec![c(1.0, 0.0), c(3.0, 0.0)],
+    );
+    let path = ParameterPath::segment(p0.clone(), p1.clone());
+    let starts = quadratic_roots(p0[0], p0[1]);
+    let want = quadratic_roots(p1[0], p1[1]);
+    let opts = TrackerOptions {
+        detour: true,
+        max_step: 0.005,
+        ..TrackerOptions::default()
+    };
+    let once = TrackerOptions {
+        retries: 0,
+        detour: false,
+        ..opts.clone()
+    };
+    for (&start, &want) in starts.iter().zip(&want) {
+        for narrow in [
+            path.clone(),
+            path.detour(1).unwrap(),
+            path.detour(-1).unwrap(),
+        ] {
+            let r = track(&Holed, &[start], &narrow, &once).unwrap();
+            assert!(r.status.is_failure() && r.t < 0.5, "{r:?}");
+        }
+        let r = track(&Holed, &[start], &path, &opts).unwrap();
+        assert!(r.is_success() && r.detour == 2, "{r:?}");
+        assert_eq!(r.attempts, 4, "first attempt, two narrow detours, one wide");
+        assert!(close(&r.x, &[want], 1e-12), "{r:?}");
+    }
+}
+
 #[test]
 fn a_detour_on_the_wrong_side_is_repaired_by_the_other_side() {
     // b from −1 to 1 at height Im b = 1e-3 passes just above the branch point b = −1/4: the
@@ -314,7 +386,7 @@ fn a_detour_on_the_wrong_side_is_repaired_by_the_other_side() {
     let opts = TrackerOptions::default();
     let straight = track_all(&Quadratic, &starts, &path, &opts).unwrap();
     assert!(straight.iter().all(|r| r.is_success() && r.attempts == 1));
-    let mut wrong = track(&Quadratic, &starts[1], &path.detour(-1.0).unwrap(), &opts).unwrap();
+    let mut wrong = track(&Quadratic, &starts[1], &path.detour(-1).unwrap(), &opts).unwrap();
     assert!(
         close(&wrong.x, &straight[0].x, 1e-10),
         "the wrong side swaps"

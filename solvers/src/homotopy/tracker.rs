@@ -14,7 +14,7 @@
 //! error model of the predictor (`h⁴` for Padé(2, 1), `h⁵` for RK4). All norms are weighted per component: `max_j |v_j| / max(1, |x_j|)`.
 
 use super::endgame;
-use super::linear::abs1;
+use super::linear::{abs1, max_or_nan};
 use super::path::ParameterPath;
 use super::predictor::{pade, rk4, taylor, Homotopy};
 use super::projective::Projective;
@@ -176,7 +176,8 @@ pub struct TrackerOptions {
     /// random bend, one of the two sides keeps the segment's homotopy class, and
     /// [`repair_detours`] tries the other side for a detoured path that ended on another path's
     /// solution (docs/homotopy.md §Re-runs). Takes precedence over `rerun_bend` on straight
-    /// segments.
+    /// segments. A path that every attempt loses then takes the wide detours ([`track_with`],
+    /// docs/homotopy.md §Wide detours).
     pub detour: bool,
     /// Seed of the re-run bends (combined with the path index: deterministic).
     pub seed: u64,
@@ -265,8 +266,9 @@ pub struct PathResult {
     pub condition: f64,
     /// Attempts made (1 + re-runs).
     pub attempts: usize,
-    /// The side (`±1`) of the detour through complex `t` the last attempt took, `0` for none
-    /// ([`TrackerOptions::detour`]).
+    /// The side of the detour through complex `t` the last attempt took
+    /// ([`ParameterPath::detour`]): `±1` a narrow one ([`TrackerOptions::detour`]), `±2` a wide
+    /// one ([`track_with`]), `0` none.
     pub detour: i8,
 }
 
@@ -300,7 +302,7 @@ pub(crate) fn rel_norm(v: &[C64], x: &[C64]) -> f64 {
     v.iter()
         .zip(x)
         .map(|(&d, &z)| abs1(d) / abs1(z).max(1.0))
-        .fold(0.0, f64::max)
+        .fold(0.0, max_or_nan)
 }
 
 /// What a converged corrector tells about Newton's constant `ω` (`‖δ₁‖ ≤ ω‖δ₀‖²/2`, Timme
@@ -546,6 +548,9 @@ fn attempt<S: System + ?Sized>(
 /// is re-run in projective coordinates at once, and in affine coordinates (detours, bends) only
 /// if that fails too; any other failed first attempt takes the affine re-runs first and the
 /// projective one last.
+///
+/// With [`TrackerOptions::detour`], a path that all of these lose (a tracking failure) takes the
+/// wide detours last ([`track_wide`]).
 pub fn track_with<S: System + ?Sized>(
     system: &S,
     ws: &mut Workspace,
@@ -555,6 +560,22 @@ pub fn track_with<S: System + ?Sized>(
     index: u64,
 ) -> Result<PathResult, HomotopyError> {
     check_sizes(system, ws, start, path)?;
+    let r = track_near_segment(system, ws, start, path, opts, index)?;
+    if opts.detour && r.status.is_failure() && r.status != PathStatus::InvalidStart {
+        return track_wide(system, ws, start, path, opts, index, r);
+    }
+    Ok(r)
+}
+
+/// The first attempt and the re-runs close to `path` of [`track_with`], in their order.
+fn track_near_segment<S: System + ?Sized>(
+    system: &S,
+    ws: &mut Workspace,
+    start: &[C64],
+    path: &ParameterPath,
+    opts: &TrackerOptions,
+    index: u64,
+) -> Result<PathResult, HomotopyError> {
     let first = track_affine(system, ws, start, path, opts, index, None)?;
     if !worth_rerunning(first.status, first.t) {
         return Ok(first);
@@ -576,6 +597,40 @@ pub fn track_with<S: System + ?Sized>(
         }
         Err(spent) => Ok(spent.added_to(affine)),
     }
+}
+
+/// The last re-runs of a path that `failed` every other attempt of [`track_with`]: the
+/// detours of height [`WIDE_DETOUR`](super::path::WIDE_DETOUR) through complex `t`, side `+2`
+/// then `−2` ([`ParameterPath::detour`]), each a single attempt with the settings of a first
+/// re-run ([`endgame::careful`]) and a step budget of its own. The first that does not fail is
+/// the result; the work of all attempts is added up. Only paths lost otherwise take them, so
+/// every other path ends exactly as before, and [`repair_detours`] undoes a wide detour that
+/// took the wrong side like a narrow one (docs/homotopy.md §Wide detours).
+fn track_wide<S: System + ?Sized>(
+    system: &S,
+    ws: &mut Workspace,
+    start: &[C64],
+    path: &ParameterPath,
+    opts: &TrackerOptions,
+    index: u64,
+    failed: PathResult,
+) -> Result<PathResult, HomotopyError> {
+    let careful = endgame::careful(opts);
+    let mut last = failed;
+    for side in [2, -2] {
+        let Some(wide) = path.detour(side) else {
+            break;
+        };
+        let r = track_affine(system, ws, start, &wide, &careful, index, None)?;
+        last = PathResult {
+            detour: side,
+            ..Work::of(&last).added_to(r)
+        };
+        if !last.status.is_failure() {
+            break;
+        }
+    }
+    Ok(last)
 }
 
 /// Whether a path ending with `status` at `t` is re-run: a failure, a path at infinity (it
@@ -725,7 +780,7 @@ impl Rerun {
         self.opts = endgame::careful(&self.opts);
         if opts.detour && path.bend.is_none() && attempts <= 2 {
             self.side = if attempts == 1 { 1 } else { -1 };
-            self.bend = path.detour(f64::from(self.side)).and_then(|d| d.bend);
+            self.bend = path.detour(self.side).and_then(|d| d.bend);
         } else if opts.rerun_bend {
             self.side = 0;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
@@ -800,7 +855,7 @@ pub fn repair_detours<S: System + ?Sized, V: AsRef<[C64]> + Sync>(
         let Some(k) = [i, j].into_iter().find(|&k| results[k].detour != 0) else {
             continue;
         };
-        let Some(other) = path.detour(-f64::from(results[k].detour)) else {
+        let Some(other) = path.detour(-results[k].detour) else {
             continue;
         };
         let mut r = track_with(system, &mut ws, starts[k].as_ref(), &other, &once, k as u64)?;
