@@ -604,8 +604,8 @@ fn track_near_segment<S: System + ?Sized>(
 /// then `−2` ([`ParameterPath::detour`]), each a single attempt with the settings of a first
 /// re-run ([`endgame::careful`]) and a step budget of its own. The first that does not fail is
 /// the result; the work of all attempts is added up. Only paths lost otherwise take them, so
-/// every other path ends exactly as before, and [`repair_detours`] undoes a wide detour that
-/// took the wrong side like a narrow one (docs/homotopy.md §Wide detours).
+/// every other path is tracked exactly as before, and [`repair_detours`] undoes a wide detour
+/// that took the wrong side like a narrow one (docs/homotopy.md §Wide detours).
 fn track_wide<S: System + ?Sized>(
     system: &S,
     ws: &mut Workspace,
