@@ -14,6 +14,20 @@ use solvers::homotopy::{Series, System};
 use std::hint::black_box;
 use std::time::Instant;
 
+/// Minimum over 300 batches of the time per call of 200 calls of `call`, ns.
+fn best_ns(mut call: impl FnMut()) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..300 {
+        let t = Instant::now();
+        for _ in 0..200 {
+            call();
+        }
+        best = best.min(t.elapsed().as_secs_f64() / 200.0);
+    }
+    best * 1e9
+}
+
+/// Minimum time per call of `evaluate` (value and Jacobian) and `evaluate_dp`, ns.
 fn min_time(sys: &dyn System, x: &[C64], p: &[C64], dp: &[C64]) -> (f64, f64) {
     let n = sys.nvars();
     let (mut f, mut jac, mut out) = (
@@ -21,22 +35,15 @@ fn min_time(sys: &dyn System, x: &[C64], p: &[C64], dp: &[C64]) -> (f64, f64) {
         vec![C64::default(); n * n],
         vec![C64::default(); n],
     );
-    let (mut best_e, mut best_d) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..300 {
-        let t = Instant::now();
-        for _ in 0..200 {
-            sys.evaluate(black_box(x), black_box(p), &mut f, &mut jac);
-            black_box(&jac);
-        }
-        best_e = best_e.min(t.elapsed().as_secs_f64() / 200.0);
-        let t = Instant::now();
-        for _ in 0..200 {
-            sys.evaluate_dp(black_box(x), black_box(p), black_box(dp), &mut out);
-            black_box(&out);
-        }
-        best_d = best_d.min(t.elapsed().as_secs_f64() / 200.0);
-    }
-    (best_e * 1e9, best_d * 1e9)
+    let e = best_ns(|| {
+        sys.evaluate(black_box(x), black_box(p), &mut f, &mut jac);
+        black_box(&jac);
+    });
+    let d = best_ns(|| {
+        sys.evaluate_dp(black_box(x), black_box(p), black_box(dp), &mut out);
+        black_box(&out);
+    });
+    (e, d)
 }
 
 /// Minimum time per call of `evaluate_series` (four terms) and `evaluate_series2` (three), ns.
@@ -52,43 +59,29 @@ fn series_times(sys: &dyn System, x: &[C64], p: &[C64], dp: &[C64]) -> (f64, f64
     let xs3: Vec<Series<3>> = xs.iter().map(Series::truncate).collect();
     let ps3: Vec<Series<3>> = ps.iter().map(Series::truncate).collect();
     let (mut f4, mut f3) = (vec![Series::default(); n], vec![Series::<3>::default(); n]);
-    let (mut best4, mut best3) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..300 {
-        let t = Instant::now();
-        for _ in 0..200 {
-            sys.evaluate_series(black_box(&xs), black_box(&ps), &mut f4);
-            black_box(&f4);
-        }
-        best4 = best4.min(t.elapsed().as_secs_f64() / 200.0);
-        let t = Instant::now();
-        for _ in 0..200 {
-            sys.evaluate_series2(black_box(&xs3), black_box(&ps3), &mut f3);
-            black_box(&f3);
-        }
-        best3 = best3.min(t.elapsed().as_secs_f64() / 200.0);
-    }
-    (best4 * 1e9, best3 * 1e9)
+    let four = best_ns(|| {
+        sys.evaluate_series(black_box(&xs), black_box(&ps), &mut f4);
+        black_box(&f4);
+    });
+    let three = best_ns(|| {
+        sys.evaluate_series2(black_box(&xs3), black_box(&ps3), &mut f3);
+        black_box(&f3);
+    });
+    (four, three)
 }
 
 /// Minimum time per call of `evaluate_value` and `evaluate_value_extended`, ns.
 fn value_times(sys: &dyn System, x: &[C64], p: &[C64]) -> (f64, f64) {
     let mut f = vec![C64::default(); sys.nvars()];
-    let (mut best, mut best_dd) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..300 {
-        let t = Instant::now();
-        for _ in 0..200 {
-            sys.evaluate_value(black_box(x), black_box(p), &mut f);
-            black_box(&f);
-        }
-        best = best.min(t.elapsed().as_secs_f64() / 200.0);
-        let t = Instant::now();
-        for _ in 0..200 {
-            sys.evaluate_value_extended(black_box(x), black_box(p), &mut f);
-            black_box(&f);
-        }
-        best_dd = best_dd.min(t.elapsed().as_secs_f64() / 200.0);
-    }
-    (best * 1e9, best_dd * 1e9)
+    let v = best_ns(|| {
+        sys.evaluate_value(black_box(x), black_box(p), &mut f);
+        black_box(&f);
+    });
+    let dd = best_ns(|| {
+        sys.evaluate_value_extended(black_box(x), black_box(p), &mut f);
+        black_box(&f);
+    });
+    (v, dd)
 }
 
 fn main() {

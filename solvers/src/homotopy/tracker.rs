@@ -561,7 +561,7 @@ pub fn track_with<S: System + ?Sized>(
 ) -> Result<PathResult, HomotopyError> {
     check_sizes(system, ws, start, path)?;
     let r = track_near_segment(system, ws, start, path, opts, index)?;
-    if opts.detour && r.status.is_failure() && r.status != PathStatus::InvalidStart {
+    if opts.detour && lost_on_the_way(r.status) {
         return track_wide(system, ws, start, path, opts, index, r);
     }
     Ok(r)
@@ -633,10 +633,16 @@ fn track_wide<S: System + ?Sized>(
     Ok(last)
 }
 
+/// Whether `status` is a tracking failure on the way from a valid start (`MaxSteps`,
+/// `StepSizeUnderflow`): another attempt may get through, where an invalid start stays invalid.
+fn lost_on_the_way(status: PathStatus) -> bool {
+    status.is_failure() && status != PathStatus::InvalidStart
+}
+
 /// Whether a path ending with `status` at `t` is re-run: a failure, a path at infinity (it
 /// may only pass near infinity), or a singular stop before `t = 1`.
 fn worth_rerunning(status: PathStatus, t: f64) -> bool {
-    status.is_failure() && status != PathStatus::InvalidStart
+    lost_on_the_way(status)
         || status == PathStatus::AtInfinity
         || status == PathStatus::Singular && t < 1.0
 }
