@@ -23,8 +23,8 @@
 use crate::camera::{GeometryError, ImageFrame, Intrinsics, KnownIntrinsics, Normalisation};
 use crate::cameras::{Candidate, Prior, Track};
 use crate::homotopy::{
-    duplicates, repair_detours, track_all, track_with, HomotopyError, ParameterPath, PathResult,
-    PathStatus, System, TrackerOptions, Workspace, C64,
+    duplicates, repair_detours, track_all_observed, track_with, HomotopyError, ParameterPath,
+    PathResult, PathStatus, System, TrackerOptions, Workspace, C64,
 };
 use crate::metrics::reprojection_error;
 use crate::pose::{poses, Pose};
@@ -389,25 +389,41 @@ impl<S: System, const N: usize> Solver<S, N> {
         points: &[[Point2<f64>; N]; 3],
         opts: &SolveOptions,
     ) -> Result<SolveReport<N>, SolveError> {
-        self.solve_pixels(&points.map(|v| v.map(|p| [p.x, p.y])), opts)
+        self.solve_observed(points, opts, &|| {})
+    }
+
+    /// [`Self::solve_with`], calling `on_path` once as each of the [`Self::paths`] paths ends
+    /// (from the thread that tracked it): a progress bar's tick for solves of minutes.
+    pub fn solve_observed(
+        &self,
+        points: &[[Point2<f64>; N]; 3],
+        opts: &SolveOptions,
+        on_path: &(dyn Fn() + Sync),
+    ) -> Result<SolveReport<N>, SolveError> {
+        self.solve_pixels(&points.map(|v| v.map(|p| [p.x, p.y])), opts, on_path)
     }
 
     fn solve_pixels(
         &self,
         pixels: &[[[f64; 2]; N]; 3],
         opts: &SolveOptions,
+        on_path: &(dyn Fn() + Sync),
     ) -> Result<SolveReport<N>, SolveError> {
         let norm = conditioning(pixels, opts)?;
         let path = ParameterPath::segment(self.start.parameters.clone(), target(&norm, pixels));
+        let (system, starts) = (&self.system, &self.start.solutions);
         let mut ends = if opts.parallel {
-            track_all(&self.system, &self.start.solutions, &path, &opts.tracker)?
+            track_all_observed(system, starts, &path, &opts.tracker, on_path)?
         } else {
-            let mut ws = Workspace::new(&self.system);
-            self.start
-                .solutions
+            let mut ws = Workspace::new(system);
+            starts
                 .iter()
                 .enumerate()
-                .map(|(i, s)| track_with(&self.system, &mut ws, s, &path, &opts.tracker, i as u64))
+                .map(|(i, s)| {
+                    let r = track_with(system, &mut ws, s, &path, &opts.tracker, i as u64);
+                    on_path();
+                    r
+                })
                 .collect::<Result<_, _>>()?
         };
         if opts.tracker.detour {
@@ -596,7 +612,9 @@ impl<S: System + Clone, const N: usize> MinimalSolver for Solver<S, N> {
 
     /// All candidates; none for a sample of the wrong size or one the solver cannot condition.
     fn solve(&self, sample: &[Track]) -> Vec<Candidate> {
-        self.candidates(sample, |pixels, opts| self.solve_pixels(pixels, opts))
+        self.candidates(sample, |pixels, opts| {
+            self.solve_pixels(pixels, opts, &|| {})
+        })
     }
 
     fn anchored(&self) -> bool {

@@ -176,9 +176,12 @@ fn solve_exact<S: System + Clone, const N: usize>(
         frame: Some(frame_of(tracks)?),
         ..SolveOptions::default()
     };
+    let bar = path_bar(solver.paths(), a.json);
     let start = Instant::now();
-    let report = solver.solve_with(&points, &opts)?;
+    let report = solver.solve_observed(&points, &opts, &|| bar.inc(1));
     let seconds = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let report = report?;
     if a.json {
         let solutions: Vec<_> = report.solutions.iter().map(solution_json).collect();
         let out = json!({
@@ -225,6 +228,18 @@ fn solution_json<const N: usize>(s: &Solution<N>) -> serde_json::Value {
         "C": s.poses.map(|p| [p.c.x, p.c.y, p.c.z]),
         "residual": s.residual,
     })
+}
+
+/// A bar on stderr counting the paths of a full solve, with the time left (an ffuv0 solve
+/// tracks 44 526 paths, minutes of CPU), when stderr is a terminal and the output is not JSON.
+fn path_bar(paths: usize, json: bool) -> ProgressBar {
+    if json || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    ProgressBar::new(paths as u64).with_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} paths, {elapsed} elapsed, {eta} left")
+            .expect("a valid template"),
+    )
 }
 
 /// A solver that ticks a progress bar per minimal sample.

@@ -982,12 +982,28 @@ pub fn track_all<S: System + ?Sized, V: AsRef<[C64]> + Sync>(
     path: &ParameterPath,
     opts: &TrackerOptions,
 ) -> Result<Vec<PathResult>, HomotopyError> {
+    track_all_observed(system, starts, path, opts, &|| {})
+}
+
+/// [`track_all`], calling `on_path` once as each path ends (from the worker that tracked it,
+/// in no particular order): a progress bar's tick.
+pub fn track_all_observed<S: System + ?Sized, V: AsRef<[C64]> + Sync>(
+    system: &S,
+    starts: &[V],
+    path: &ParameterPath,
+    opts: &TrackerOptions,
+    on_path: &(dyn Fn() + Sync),
+) -> Result<Vec<PathResult>, HomotopyError> {
     starts
         .par_iter()
         .enumerate()
         .map_init(
             || Workspace::new(system),
-            |ws, (i, s)| track_with(system, ws, s.as_ref(), path, opts, i as u64),
+            |ws, (i, s)| {
+                let r = track_with(system, ws, s.as_ref(), path, opts, i as u64);
+                on_path();
+                r
+            },
         )
         .collect()
 }

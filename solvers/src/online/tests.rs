@@ -261,7 +261,7 @@ fn a_tracked_true_solution_gives_the_nearby_truth() {
             frame: Some(frame()),
             ..SolveOptions::default()
         };
-        let report = solver.solve_pixels(&b, &opts).unwrap();
+        let report = solver.solve_pixels(&b, &opts, &|| {}).unwrap();
         assert_eq!(
             (report.paths, report.paths_succeeded, report.real),
             (1, 1, 1)
@@ -530,6 +530,38 @@ fn from_start_data_tracks_the_given_start() {
     assert_eq!((report.paths, report.solutions.len()), (1, 1));
     let k = report.solutions[0].k;
     assert!((k - a.k).norm() < 1e-8 * a.k.norm(), "{k} vs {}", a.k);
+}
+
+/// The observer of [`Solver::solve_observed`] hears of every path once, tracked in parallel
+/// or on the calling thread; here seven copies of one start solution, seven paths.
+#[test]
+fn a_solve_observer_hears_of_every_path_once() {
+    use crate::generated::fguv0::DepthEquations;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let norm = Normalisation::new(&KnownIntrinsics::default(), &frame()).unwrap();
+    let a: Scene<5> = scene::sample(&SceneConfig::paper("fguv0").unwrap(), &mut rng).unwrap();
+    let mut data = one_solution_data(&a, &norm);
+    data.solutions = vec![data.solutions[0].clone(); 7];
+    let solver = Solver::<_, 5>::from_start_data(DepthEquations, "x", Prior::Fguv0, &data).unwrap();
+    let points = a.points.map(|v| v.map(|[x, y]| Point2::new(x, y)));
+    for parallel in [true, false] {
+        let opts = SolveOptions {
+            parallel,
+            frame: Some(frame()),
+            ..SolveOptions::default()
+        };
+        let ended = AtomicUsize::new(0);
+        let report = solver
+            .solve_observed(&points, &opts, &|| {
+                ended.fetch_add(1, Ordering::Relaxed);
+            })
+            .unwrap();
+        assert_eq!(report.paths, 7);
+        assert_eq!(ended.load(Ordering::Relaxed), 7, "parallel = {parallel}");
+        // The copies end on one solution: one distinct, six duplicates.
+        assert_eq!((report.paths_succeeded, report.duplicates), (1, 6));
+    }
 }
 
 /// The cameras of a scene, perturbed: focal lengths scaled by `1 + ε·a`, the principal point
