@@ -65,7 +65,8 @@ impl Row {
             Parametrization::Omega
         }
     }
-    fn dir(&self, root: &Path) -> PathBuf {
+    /// The directory of the row's per-class files under `root`.
+    pub fn dir(&self, root: &Path) -> PathBuf {
         root.join(format!("table{}", self.table)).join(format!(
             "{}_M{}",
             self.prior.file_name(),

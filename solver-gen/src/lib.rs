@@ -5,6 +5,7 @@
 //! class plus a seed gives, by monodromy, its start data; code generation turns a class into a
 //! specialised evaluator for the `solvers` crate.
 
+pub mod audit;
 pub mod codegen;
 pub mod coloring;
 pub mod counts;

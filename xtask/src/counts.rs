@@ -1,4 +1,4 @@
-//! `cargo xtask tables --counts` and `--merge`: certified solution counts of every minimal
+//! `cargo xtask tables --counts`, `--merge` and `--inspect`: certified solution counts of every minimal
 //! class, sharded and resumable (solver_gen::counts), and the merged Tables 1, 4 and 5.
 
 use crate::generate;
@@ -75,6 +75,93 @@ pub fn partial_path(job: &Job, root: &Path) -> PathBuf {
 /// (`class_00003.graph.ron`, [`SavedGraph`]). Removed once the result is written.
 pub fn graph_path(job: &Job, root: &Path) -> PathBuf {
     job.path(root).with_extension("graph.ron")
+}
+
+/// `cargo xtask tables --inspect FILE`: the audit ([`solver_gen::audit`]) of the loop state
+/// `FILE` (`ROOT/tableT/PRIOR_MM/class_N.graph.ron`, as [`graph_path`] names it), its class
+/// found by enumerating the row for the depth flips of its formulation.
+pub fn inspect(file: &Path) -> Result<(), String> {
+    if !file.to_string_lossy().ends_with(".graph.ron") {
+        return Err(format!(
+            "{}: --inspect reads a loop state, class_N.graph.ron",
+            file.display()
+        ));
+    }
+    let saved =
+        load_graph(file)?.ok_or_else(|| format!("{}: no such loop state", file.display()))?;
+    let root = file.ancestors().nth(3).ok_or_else(|| {
+        format!(
+            "{}: not ROOT/tableT/PRIOR_MM/class_N.graph.ron",
+            file.display()
+        )
+    })?;
+    let not_a_class = || format!("{}: no class of any row has this file name", file.display());
+    let row = counts::rows()
+        .into_iter()
+        .find(|r| Some(r.dir(root).as_path()) == file.parent())
+        .ok_or_else(not_a_class)?;
+    let sel = Selection {
+        priors: vec![row.prior.prior()],
+        views: Some(row.views),
+        param: Some(row.param()),
+        tables: vec![row.table],
+        representatives: false,
+    };
+    let job = jobs(&sel)?
+        .into_iter()
+        .find(|j| graph_path(j, root) == file)
+        .ok_or_else(not_a_class)?;
+    let form = Formulation::new(
+        job.row.prior.prior(),
+        job.row.views,
+        job.row.param(),
+        job.kept,
+    )
+    .map_err(|e| e.to_string())?;
+    let state = &saved.state;
+    println!(
+        "{}: {} edges, {} paths ({} failed), {} rejected jumps, {} edge conflicts, {} loops without a new solution",
+        file.display(),
+        state.edges,
+        state.paths,
+        state.failed,
+        state.rejected,
+        state.edge_conflicts,
+        state.stagnant
+    );
+    let flips = form.depth_sign_symmetries();
+    for (name, f) in ["base", "node"]
+        .iter()
+        .zip(solver_gen::audit::audit(state, &flips))
+    {
+        let [q50, q90, q99, max] = f.norm_quantiles;
+        println!(
+            "{name}: {} solutions; paired on k edges (k = 0, 1, …): {:?}; ‖x‖ 50/90/99/100 %: \
+             {q50:.2e} {q90:.2e} {q99:.2e} {max:.2e}; closest two: {:.2e} (dedup {:.0e}); \
+             mirrored under flips of views {}: {:?}",
+            f.solutions,
+            f.paired_on,
+            f.closest,
+            solver_gen::monodromy::DEDUP_TOL,
+            flip_names(flips.len()),
+            f.mirrored
+        );
+    }
+    Ok(())
+}
+
+/// The products of the depth flips in `audit`'s order: `2`, `3`, `2·3`, … (views 2, 3, …).
+fn flip_names(flips: usize) -> String {
+    (1..1usize << flips)
+        .map(|mask| {
+            (0..flips)
+                .filter(|j| mask >> j & 1 == 1)
+                .map(|j| (j + 2).to_string())
+                .collect::<Vec<_>>()
+                .join("·")
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Totals of a finished first graph, kept while the second one runs.

@@ -28,6 +28,11 @@ pub struct Args {
     /// Assemble the tables from the result files under DIR, beside the published values.
     #[arg(long, group = "what", value_name = "DIR")]
     merge: Option<std::path::PathBuf>,
+    /// Audit a class's loop state (`.../tableT/PRIOR_MM/class_N.graph.ron` under the results
+    /// directory): per fibre the pairing along the edges, the norms, the closest two solutions
+    /// and the mirror images among the solutions (`solver_gen::audit`).
+    #[arg(long, group = "what", value_name = "FILE")]
+    inspect: Option<std::path::PathBuf>,
     /// With --counts: only this parametrization (`omega`: Tables 1 and 5, `K`: Table 4).
     #[arg(long)]
     param: Option<solver_gen::formulation::Parametrization>,
@@ -90,6 +95,9 @@ pub fn run(args: Args) -> Result<(), String> {
             args.trace,
             args.stagnation_loops,
         );
+    }
+    if let Some(file) = &args.inspect {
+        return crate::counts::inspect(file);
     }
     if let Some(dir) = &args.merge {
         let rows = crate::counts::merge(dir)?;
