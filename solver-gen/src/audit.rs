@@ -16,7 +16,7 @@
 //!   `tests/monodromy.rs`). So a number of mirrored solutions other than 0 or all says that
 //!   paths jumped from the component into its mirror image.
 
-use crate::monodromy::{relative_distance, GraphState, DEDUP_TOL};
+use crate::monodromy::{relative_distance, scale, GraphState, DEDUP_TOL};
 use num_complex::Complex64 as C64;
 
 /// The audit of one fibre of a search.
@@ -65,13 +65,14 @@ fn fibre(points: &[Vec<C64>], paired: &[usize], edges: usize, flips: &[Vec<usize
     for &k in paired {
         paired_on[k.min(edges)] += 1;
     }
+    let scales: Vec<f64> = points.iter().map(|x| scale(x)).collect();
     FibreAudit {
         solutions: points.len(),
         paired_on,
         norm_quantiles: norm_quantiles(points),
-        closest: closest_pair(points),
+        closest: closest_pair(points, &scales),
         mirrored: (1..1usize << flips.len())
-            .map(|mask| mirrored(points, flips, mask))
+            .map(|mask| mirrored(points, &scales, flips, mask))
             .collect(),
     }
 }
@@ -94,21 +95,17 @@ fn norm_quantiles(points: &[Vec<C64>]) -> [f64; 4] {
 }
 
 /// A lower bound of `relative_distance(x, y)` from the first coordinates alone, `scale_y` =
-/// `max(1, ‖y‖_∞)`.
+/// `scale(y)`.
 fn first_coordinate_bound(x: &[C64], y: &[C64], scale_y: f64) -> f64 {
     (x[0] - y[0]).l1_norm() / std::f64::consts::SQRT_2 / scale_y
 }
 
-fn scales(points: &[Vec<C64>]) -> Vec<f64> {
-    points.iter().map(|x| max_norm(x).max(1.0)).collect()
-}
-
-/// All pairs, skipping those whose first coordinates are already too far apart.
-fn closest_pair(points: &[Vec<C64>]) -> f64 {
-    let scale = scales(points);
+/// All pairs, skipping those whose first coordinates are already too far apart; `scales[i]` =
+/// `scale(points[i])`.
+fn closest_pair(points: &[Vec<C64>], scales: &[f64]) -> f64 {
     let mut best = f64::INFINITY;
     for (i, x) in points.iter().enumerate() {
-        for (y, &sy) in points[..i].iter().zip(&scale) {
+        for (y, &sy) in points[..i].iter().zip(scales) {
             if first_coordinate_bound(x, y, sy) < best {
                 best = best.min(relative_distance(x, y));
             }
@@ -117,7 +114,7 @@ fn closest_pair(points: &[Vec<C64>]) -> f64 {
     best
 }
 
-fn mirrored(points: &[Vec<C64>], flips: &[Vec<usize>], mask: usize) -> usize {
+fn mirrored(points: &[Vec<C64>], scales: &[f64], flips: &[Vec<usize>], mask: usize) -> usize {
     let image = |x: &[C64]| {
         let mut y = x.to_vec();
         for (j, set) in flips.iter().enumerate() {
@@ -127,7 +124,6 @@ fn mirrored(points: &[Vec<C64>], flips: &[Vec<usize>], mask: usize) -> usize {
         }
         y
     };
-    let scale = scales(points);
     points
         .iter()
         .enumerate()
@@ -136,7 +132,7 @@ fn mirrored(points: &[Vec<C64>], flips: &[Vec<usize>], mask: usize) -> usize {
             relative_distance(&y, x) > DEDUP_TOL
                 && points.iter().enumerate().any(|(j, z)| {
                     j != *i
-                        && first_coordinate_bound(&y, z, scale[j]) <= DEDUP_TOL
+                        && first_coordinate_bound(&y, z, scales[j]) <= DEDUP_TOL
                         && relative_distance(&y, z) <= DEDUP_TOL
                 })
         })

@@ -262,7 +262,8 @@ fn sample(opts: &MonodromyOptions, like: &[C64], rng: &mut ChaCha8Rng) -> Vec<C6
 }
 
 /// `‖x‖_∞` with the floor 1 used by all relative distances.
-fn scale(x: &[C64]) -> f64 {
+/// `max(1, ‖x‖_∞)`, the scale of [`relative_distance`].
+pub(crate) fn scale(x: &[C64]) -> f64 {
     x.iter().map(|z| z.norm()).fold(1.0, f64::max)
 }
 
