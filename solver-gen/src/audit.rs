@@ -2,10 +2,17 @@
 //! ([`GraphState`], the loop state `cargo xtask tables --counts` saves after every loop), for
 //! a count that disagrees with a published value (docs/tables/README.md §Session 20).
 //!
-//! Three kinds of evidence, each per fibre (the base node and the other node):
+//! Four kinds of evidence, each per fibre (the base node and the other node):
 //! - **pairing:** every edge is a bijection between the two fibres, so a genuine point of the
 //!   component is paired on every edge whose path from or to it was tracked without a re-run;
 //!   a solution paired on many edges was reached consistently along many loops;
+//! - **the seed's orbit:** a loop is a path along one edge and back along another, so the
+//!   solutions that loops carry the seed to (base solution 0) are those connected to it in
+//!   the graph whose vertices are the solutions of both fibres and whose edges are the
+//!   recorded pairs. Each recorded pair was confirmed by the path back along its edge
+//!   ([`crate::monodromy`]'s jump guard), so every solution in the orbit lies on the seed's
+//!   irreducible component: the orbit's size is a lower bound of the component's degree that
+//!   rests on no unconfirmed endpoint (re-runs along other bends join a fibre unconfirmed);
 //! - **duplicates:** the closest two solutions, against the dedup distance
 //!   [`DEDUP_TOL`]: an ill-conditioned solution reached twice can come back at a distance a
 //!   little above it and be counted twice;
@@ -18,6 +25,7 @@
 
 use crate::monodromy::{relative_distance, scale, GraphState, DEDUP_TOL};
 use num_complex::Complex64 as C64;
+use petgraph::unionfind::UnionFind;
 
 /// The audit of one fibre of a search.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,6 +33,8 @@ pub struct FibreAudit {
     pub solutions: usize,
     /// `paired_on[k]`: the solutions paired with the other fibre on exactly `k` edges.
     pub paired_on: Vec<usize>,
+    /// Whether each solution of this fibre is in the seed's orbit (module docs).
+    pub in_orbit: Vec<bool>,
     /// The 50, 90, 99 and 100 % quantiles of `‖x‖_∞` (`NaN` for an empty fibre).
     pub norm_quantiles: [f64; 4],
     /// The smallest [`relative_distance`] between two solutions (∞ with fewer than two).
@@ -37,6 +47,13 @@ pub struct FibreAudit {
     pub mirrored: Vec<usize>,
 }
 
+impl FibreAudit {
+    /// The number of solutions in the seed's orbit.
+    pub fn orbit(&self) -> usize {
+        self.in_orbit.iter().filter(|&&o| o).count()
+    }
+}
+
 /// Audits both fibres of `state` (base first) under the depth flips `flips` (index sets of
 /// unknowns negated together, e.g. `Formulation::depth_sign_symmetries`).
 pub fn audit(state: &GraphState, flips: &[Vec<usize>]) -> [FibreAudit; 2] {
@@ -47,9 +64,30 @@ pub fn audit(state: &GraphState, flips: &[Vec<usize>]) -> [FibreAudit; 2] {
         on_node[b] += 1;
     }
     let edges = state.pairs.len();
+    let [orbit_base, orbit_node] = seed_orbit(state);
     [
-        fibre(&base, &on_base, edges, flips),
-        fibre(&node, &on_node, edges, flips),
+        fibre(&base, &on_base, orbit_base, edges, flips),
+        fibre(&node, &on_node, orbit_node, edges, flips),
+    ]
+}
+
+/// The seed's orbit in the base and the node fibre: the connected component of base
+/// solution 0 in the graph of recorded pairs (base solution `a` is vertex `a`, node solution
+/// `b` vertex `|A| + b`).
+fn seed_orbit(state: &GraphState) -> [Vec<bool>; 2] {
+    let (na, nb) = (state.solutions.len(), state.node_solutions.len());
+    if na == 0 {
+        return [vec![], vec![false; nb]];
+    }
+    let mut sets = UnionFind::<usize>::new(na + nb);
+    for &(a, b) in state.pairs.iter().flatten() {
+        sets.union(a, na + b);
+    }
+    let seed = sets.find(0);
+    let in_orbit = |v: usize| sets.find(v) == seed;
+    [
+        (0..na).map(in_orbit).collect(),
+        (na..na + nb).map(in_orbit).collect(),
     ]
 }
 
@@ -60,7 +98,13 @@ fn complex(points: &[Vec<[f64; 2]>]) -> Vec<Vec<C64>> {
         .collect()
 }
 
-fn fibre(points: &[Vec<C64>], paired: &[usize], edges: usize, flips: &[Vec<usize>]) -> FibreAudit {
+fn fibre(
+    points: &[Vec<C64>],
+    paired: &[usize],
+    in_orbit: Vec<bool>,
+    edges: usize,
+    flips: &[Vec<usize>],
+) -> FibreAudit {
     let mut paired_on = vec![0; edges + 1];
     for &k in paired {
         paired_on[k.min(edges)] += 1;
@@ -69,6 +113,7 @@ fn fibre(points: &[Vec<C64>], paired: &[usize], edges: usize, flips: &[Vec<usize
     FibreAudit {
         solutions: points.len(),
         paired_on,
+        in_orbit,
         norm_quantiles: norm_quantiles(points),
         closest: closest_pair(points, &scales),
         mirrored: (1..1usize << flips.len())
@@ -185,9 +230,17 @@ mod tests {
         ];
         let pairs = vec![vec![(0, 0), (2, 2)], vec![(0, 0), (1, 1)]];
         let flips = vec![vec![1], vec![2]];
-        let [b, n] = audit(&state(base, node, pairs), &flips);
-        assert_eq!((b.solutions, b.paired_on), (3, vec![0, 2, 1]));
-        assert_eq!((n.solutions, n.paired_on), (3, vec![0, 2, 1]));
+        let [b, n] = audit(&state(base.clone(), node.clone(), pairs), &flips);
+        assert_eq!((b.solutions, &b.paired_on), (3, &vec![0, 2, 1]));
+        assert_eq!((n.solutions, &n.paired_on), (3, &vec![0, 2, 1]));
+        // No loop moves the seed: base 1 and 2 are paired, but only with node 1 and 2.
+        assert_eq!((b.orbit(), n.orbit()), (1, 1));
+        // Edge 1 joins base 0 and node 1 too, so the loop (edge 0, back along edge 1) takes
+        // base 0 to base 1; base 2 stays outside.
+        let joined = vec![vec![(0, 0), (2, 2)], vec![(0, 1), (1, 0)]];
+        let [b, n] = audit(&state(base, node, joined), &flips);
+        assert_eq!((b.orbit(), n.orbit()), (2, 2));
+        assert_eq!(b.in_orbit, [true, true, false]);
         assert!((b.closest - 1e-5 / 3.0).abs() < 1e-12, "{}", b.closest);
         assert_eq!(b.mirrored, [0, 0, 0]);
         // Flip of λ₂: points 0 and 1 are each other's mirror; point 2 is its own. Flip of

@@ -6,6 +6,7 @@
 //! specialised evaluator for the `solvers` crate.
 
 pub mod audit;
+pub mod certify;
 pub mod codegen;
 pub mod coloring;
 pub mod counts;
@@ -14,6 +15,7 @@ pub mod enumeration;
 pub mod error;
 pub mod formulation;
 pub mod instances;
+pub mod interval;
 pub mod kruppa;
 pub mod monodromy;
 pub mod poly;

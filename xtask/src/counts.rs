@@ -10,6 +10,7 @@ use solver_gen::monodromy::{
     GraphState, LoopCheckpointHook, MonodromyOptions, MonodromyResult, Progress, ProgressHook,
 };
 use solver_gen::prior::Prior;
+use solvers::homotopy::C64;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -130,21 +131,36 @@ pub fn inspect(file: &Path) -> Result<(), String> {
         state.stagnant
     );
     let flips = form.depth_sign_symmetries();
-    for (name, f) in ["base", "node"]
-        .iter()
+    let complex = |v: &[[f64; 2]]| v.iter().map(|&[re, im]| C64::new(re, im)).collect();
+    let fibres = [
+        ("base", &state.parameters, &state.solutions),
+        ("node", &state.node_parameters, &state.node_solutions),
+    ];
+    for ((name, p, points), f) in fibres
+        .into_iter()
         .zip(solver_gen::audit::audit(state, &flips))
     {
         let [q50, q90, q99, max] = f.norm_quantiles;
         println!(
-            "{name}: {} solutions; paired on k edges (k = 0, 1, …): {:?}; ‖x‖ 50/90/99/100 %: \
-             {q50:.2e} {q90:.2e} {q99:.2e} {max:.2e}; closest two: {:.2e} (dedup {:.0e}); \
-             mirrored under flips of views {}: {:?}",
+            "{name}: {} solutions, {} in the seed's orbit; paired on k edges (k = 0, 1, …): {:?}; \
+             ‖x‖ 50/90/99/100 %: {q50:.2e} {q90:.2e} {q99:.2e} {max:.2e}; closest two: {:.2e} \
+             (dedup {:.0e}); mirrored under flips of views {}: {:?}",
             f.solutions,
+            f.orbit(),
             f.paired_on,
             f.closest,
             solver_gen::monodromy::DEDUP_TOL,
             flip_names(flips.len()),
             f.mirrored
+        );
+        let points: Vec<Vec<C64>> = points.iter().map(|x| complex(x)).collect();
+        let c = solver_gen::certify::certify_fibre(&form, &complex(p), &points);
+        let proven = c.isolated_among(&f.in_orbit);
+        println!(
+            "{name}: {} of {} solutions certified (Krawczyk), {} in pairwise disjoint boxes, {proven} \
+             of them in the seed's orbit: the seed's component has at least {proven} regular \
+             solutions here",
+            c.certified, c.solutions, c.distinct
         );
     }
     Ok(())
