@@ -29,6 +29,7 @@
 //! instance; the box is centred at the stored solution after at most
 //! [`NEWTON_REFINEMENTS`] Newton steps in `f64`.
 
+use crate::error::Error;
 use crate::formulation::{Binding, Formulation};
 use crate::interval::{ComplexInterval as Ci, ExactComplex as Exact};
 use crate::poly::{Poly, NSYM};
@@ -36,6 +37,7 @@ use crate::scalar::Scalar;
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
+use solvers::start_data::StartData;
 
 /// The half-widths tried for the box, relative to `max(1, |y_j|)` per component, smallest
 /// first: `10^(−15 + k/2)`, `k = 0, 1, …, 20`, up to `1e-5`. The box must be wide enough to
@@ -146,6 +148,22 @@ fn isolated(boxes: &[Option<Vec<Ci>>]) -> Vec<bool> {
         }
     }
     alone
+}
+
+/// Certifies the start solutions of `data` at its start parameters, in the formulation its
+/// header names (prior, views, parametrization, kept equations).
+pub fn certify_start_data(data: &StartData) -> Result<FibreCertificate, Error> {
+    let form = Formulation::new(
+        data.prior.parse()?,
+        data.views,
+        data.parametrization.parse()?,
+        data.kept.clone(),
+    )?;
+    Ok(certify_fibre(
+        &form,
+        &data.start_parameters_c(),
+        &data.solutions_c(),
+    ))
 }
 
 /// The Krawczyk test for one solution `y` of `form` at `p`: the first box of [`BOX_RADII`]

@@ -2,13 +2,35 @@
 //! the published tables: rows with consistent data have one count for all their classes
 //! (`Prior::consistent_data`), Table 1 times the sign symmetries is Table 4
 //! (`Prior::focal_sign_symmetries`), and Tables 4 and 5 are the SM's wherever the SM gives an
-//! exact value. A wrong or incomplete committed count fails here.
+//! exact value, except where certified evidence proves the SM's value short. A wrong or
+//! incomplete committed count fails here.
 
+use solver_gen::certify::certify_start_data;
 use solver_gen::counts::{read_all, ClassResult};
 use solver_gen::prior::Prior;
 use solver_gen::tables::published;
+use solvers::start_data::StartData;
 use std::collections::BTreeMap;
 use std::path::Path;
+
+/// The largest certified count ([`certify_start_data`]) among the committed evidence fibres of
+/// a row, `docs/tables/evidence/PRIOR_MM_classN.ron` (`cargo xtask tables --inspect FILE
+/// --save-fibre`); 0 without one.
+fn proven_lower_bound(prior: &str, views: usize) -> u64 {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/tables/evidence");
+    let stem = format!("{prior}_M{views}_class");
+    std::fs::read_dir(&dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&stem))
+        .map(|e| {
+            let data = StartData::load(&e.path()).unwrap();
+            certify_start_data(&data).unwrap().distinct as u64
+        })
+        .max()
+        .unwrap_or(0)
+}
 
 fn committed() -> BTreeMap<(u8, String, usize), Vec<ClassResult>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/tables/results");
@@ -57,12 +79,18 @@ fn committed_counts_agree_with_the_published_tables_and_the_sign_relation() {
         else {
             continue;
         };
-        // Every count is a lower bound of its class's count, so none exceeds the maximum.
+        // Every count is a lower bound of its class's count, so none exceeds the maximum,
+        // unless certified evidence proves the published maximum short.
         if let Some(pmax) = row.max {
-            assert!(
-                max * factor <= pmax,
-                "table {table} {prior} M = {views}: {max} · {factor} above the published {pmax}"
-            );
+            if max * factor > pmax {
+                let proven = proven_lower_bound(&prior, views) * factor;
+                assert!(
+                    pmax < proven && proven <= max * factor,
+                    "table {table} {prior} M = {views}: {max} · {factor} above the published \
+                     {pmax}, with {proven} proven (docs/tables/evidence)"
+                );
+                continue;
+            }
         }
         if !complete {
             continue;

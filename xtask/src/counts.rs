@@ -3,6 +3,7 @@
 
 use crate::generate;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use solver_gen::certify::certify_fibre;
 use solver_gen::counts::{self, Clock, Job, Outcome, Row, Shard, Spent};
 use solver_gen::enumeration;
 use solver_gen::formulation::{Formulation, Parametrization};
@@ -11,6 +12,7 @@ use solver_gen::monodromy::{
 };
 use solver_gen::prior::Prior;
 use solvers::homotopy::C64;
+use solvers::start_data::StartData;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -81,7 +83,7 @@ pub fn graph_path(job: &Job, root: &Path) -> PathBuf {
 /// `cargo xtask tables --inspect FILE`: the audit ([`solver_gen::audit`]) of the loop state
 /// `FILE` (`ROOT/tableT/PRIOR_MM/class_N.graph.ron`, as [`graph_path`] names it), its class
 /// found by enumerating the row for the depth flips of its formulation.
-pub fn inspect(file: &Path) -> Result<(), String> {
+pub fn inspect(file: &Path, save_fibre: Option<&Path>) -> Result<(), String> {
     if !file.to_string_lossy().ends_with(".graph.ron") {
         return Err(format!(
             "{}: --inspect reads a loop state, class_N.graph.ron",
@@ -131,11 +133,16 @@ pub fn inspect(file: &Path) -> Result<(), String> {
         state.stagnant
     );
     let flips = form.depth_sign_symmetries();
-    let complex = |v: &[[f64; 2]]| v.iter().map(|&[re, im]| C64::new(re, im)).collect();
+    let complex = |v: &[[f64; 2]]| {
+        v.iter()
+            .map(|&[re, im]| C64::new(re, im))
+            .collect::<Vec<C64>>()
+    };
     let fibres = [
         ("base", &state.parameters, &state.solutions),
         ("node", &state.node_parameters, &state.node_solutions),
     ];
+    let mut best: Option<(usize, &Vec<[f64; 2]>, &Vec<Vec<[f64; 2]>>)> = None;
     for ((name, p, points), f) in fibres
         .into_iter()
         .zip(solver_gen::audit::audit(state, &flips))
@@ -153,8 +160,11 @@ pub fn inspect(file: &Path) -> Result<(), String> {
             flip_names(flips.len()),
             f.mirrored
         );
-        let points: Vec<Vec<C64>> = points.iter().map(|x| complex(x)).collect();
-        let c = solver_gen::certify::certify_fibre(&form, &complex(p), &points);
+        let c = certify_fibre(
+            &form,
+            &complex(p),
+            &points.iter().map(|x| complex(x)).collect::<Vec<_>>(),
+        );
         let proven = c.isolated_among(&f.in_orbit);
         println!(
             "{name}: {} of {} solutions certified (Krawczyk), {} in pairwise disjoint boxes, {proven} \
@@ -162,6 +172,36 @@ pub fn inspect(file: &Path) -> Result<(), String> {
              solutions here",
             c.certified, c.solutions, c.distinct
         );
+        if best.is_none_or(|(b, _, _)| proven > b) {
+            best = Some((proven, p, points));
+        }
+    }
+    if let (Some(out), Some((_, p, points))) = (save_fibre, best) {
+        let pairs = |v: &[[f64; 2]]| v.iter().map(|&[re, im]| (re, im)).collect::<Vec<_>>();
+        let data = StartData {
+            schema_version: solvers::start_data::SCHEMA_VERSION,
+            generator_version: env!("CARGO_PKG_VERSION").to_string(),
+            name: format!(
+                "{}_M{}_class{}",
+                job.row.prior.prior(),
+                job.row.views,
+                job.class
+            ),
+            prior: job.row.prior.prior().to_string(),
+            views: form.views(),
+            points: form.points(),
+            parametrization: form.parametrization().to_string(),
+            kept: form.kept().to_vec(),
+            dropped: form.dropped_names(),
+            seed: state.seed,
+            start_parameters: pairs(p),
+            solutions: points.iter().map(|x| pairs(x)).collect(),
+            solution_count: points.len(),
+            trace_residual: f64::NAN,
+        };
+        data.save(out)
+            .map_err(|e| format!("{}: {e}", out.display()))?;
+        println!("{}: {} solutions written", out.display(), points.len());
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `cargo xtask …`: the offline jobs. Argument parsing and orchestration only; the mathematics
 //! lives in `solver-gen`. Each subcommand lives in its own module.
 
+mod certify;
 mod counts;
 mod draw;
 mod evaluate;
@@ -17,7 +18,7 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     name = "xtask",
-    about = "Offline jobs of autocal: tables, draw, monodromy, generate, generate-kruppa, evaluate, select, instances"
+    about = "Offline jobs of autocal: tables, certify, draw, monodromy, generate, generate-kruppa, evaluate, select, instances"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -28,6 +29,8 @@ struct Cli {
 enum Command {
     /// Rows of SM Tables 1, 4 and 5: enumeration (--enumerate), certified counts (--counts), merge (--merge).
     Tables(tables::Args),
+    /// Proven lower bounds of solution counts: the Krawczyk test on start data.
+    Certify(certify::Args),
     /// One SVG per isomorphism class of minimal relaxations of a prior.
     Draw(draw::Args),
     /// Solution count and start data of one relaxation by monodromy.
@@ -47,6 +50,7 @@ enum Command {
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Tables(args) => tables::run(args),
+        Command::Certify(args) => certify::run(&args),
         Command::Draw(args) => draw::run(args).map_err(|e| e.to_string()),
         Command::Monodromy(args) => monodromy::run(&args),
         Command::Evaluate(args) => evaluate::run(args).map_err(|e| e.to_string()),

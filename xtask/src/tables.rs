@@ -33,6 +33,10 @@ pub struct Args {
     /// and the mirror images among the solutions (`solver_gen::audit`).
     #[arg(long, group = "what", value_name = "FILE")]
     inspect: Option<std::path::PathBuf>,
+    /// With --inspect: write the fibre with more certified solutions in the seed's orbit as
+    /// start data (RON, docs/formats.md), which `cargo xtask certify` checks again.
+    #[arg(long, value_name = "FILE", requires = "inspect")]
+    save_fibre: Option<std::path::PathBuf>,
     /// With --counts: only this parametrization (`omega`: Tables 1 and 5, `K`: Table 4).
     #[arg(long)]
     param: Option<solver_gen::formulation::Parametrization>,
@@ -97,7 +101,7 @@ pub fn run(args: Args) -> Result<(), String> {
         );
     }
     if let Some(file) = &args.inspect {
-        return crate::counts::inspect(file);
+        return crate::counts::inspect(file, args.save_fibre.as_deref());
     }
     if let Some(dir) = &args.merge {
         let rows = crate::counts::merge(dir)?;
