@@ -142,10 +142,12 @@ pub fn inspect(file: &Path, save_fibre: Option<&Path>) -> Result<(), String> {
         ("base", &state.parameters, &state.solutions),
         ("node", &state.node_parameters, &state.node_solutions),
     ];
-    let mut best: Option<(usize, &Vec<[f64; 2]>, &Vec<Vec<[f64; 2]>>)> = None;
-    for ((name, p, points), f) in fibres
-        .into_iter()
+    // (certified solutions in the orbit, fibre index) of the fibre to save
+    let mut best: Option<(usize, usize)> = None;
+    for (k, (&(name, p, points), f)) in fibres
+        .iter()
         .zip(solver_gen::audit::audit(state, &flips))
+        .enumerate()
     {
         let [q50, q90, q99, max] = f.norm_quantiles;
         println!(
@@ -172,11 +174,12 @@ pub fn inspect(file: &Path, save_fibre: Option<&Path>) -> Result<(), String> {
              solutions here",
             c.certified, c.solutions, c.distinct
         );
-        if best.is_none_or(|(b, _, _)| proven > b) {
-            best = Some((proven, p, points));
+        if best.is_none_or(|(b, _)| proven > b) {
+            best = Some((proven, k));
         }
     }
-    if let (Some(out), Some((_, p, points))) = (save_fibre, best) {
+    if let (Some(out), Some((_, k))) = (save_fibre, best) {
+        let (_, p, points) = fibres[k];
         let pairs = |v: &[[f64; 2]]| v.iter().map(|&[re, im]| (re, im)).collect::<Vec<_>>();
         let data = StartData {
             schema_version: solvers::start_data::SCHEMA_VERSION,
