@@ -91,6 +91,8 @@ pub struct FibreCertificate {
     pub distinct: usize,
     /// Per solution: certified, in a box that meets no other certified box.
     pub isolated: Vec<bool>,
+    /// Per solution, its certified box (one complex rectangle per unknown), if any.
+    pub boxes: Vec<Option<Vec<Ci>>>,
 }
 
 impl FibreCertificate {
@@ -118,6 +120,7 @@ pub fn certify_fibre(form: &Formulation, p: &[C64], solutions: &[Vec<C64>]) -> F
         certified: boxes.iter().flatten().count(),
         distinct: isolated.iter().filter(|&&i| i).count(),
         isolated,
+        boxes,
     }
 }
 

@@ -4,6 +4,7 @@
 //! proves its claim fails here.
 
 use solver_gen::certify::certify_start_data;
+use solver_gen::formulation::{Binding, Formulation, Parametrization, Symbol};
 use solver_gen::prior::Prior;
 use solver_gen::tables::published;
 use solvers::start_data::StartData;
@@ -33,10 +34,12 @@ fn committed_start_solutions_are_certified_distinct_regular_solutions() {
 }
 
 /// 1guvs (Table 1, ω, M = 3): the fibre committed in docs/tables/evidence holds more proven
-/// regular solutions than the published Table 4 count allows. Every ω solution is `2^s` K
-/// solutions (`Prior::focal_sign_symmetries`, s = 1 here), so the SM's 8 720 implies 4 360,
-/// and the regular solutions at one parameter point are at most the generic count (Sommese and
-/// Wampler, Thm 7.1.1): the published count is short (docs/tables/README.md §Session 21).
+/// regular solutions than the published Table 4 count allows. An ω solution with `w_g ≠ 0` is
+/// `2^s` K solutions (`Prior::focal_sign_symmetries`, s = 1 here: `1/g = ±√w_g`, `s = σ·g`),
+/// so the SM's 8 720 implies 4 360; the regular solutions at one parameter point are at most
+/// the generic count (Sommese and Wampler, Thm 7.1.1). Only boxes whose `w_g` rectangle
+/// excludes 0 are counted, so the K solutions they give are proven distinct and finite
+/// (docs/tables/README.md §Session 21).
 #[test]
 fn the_1guvs_evidence_proves_more_solutions_than_published() {
     let data = load("docs/tables/evidence/1guvs_M3_class0.ron");
@@ -46,12 +49,28 @@ fn the_1guvs_evidence_proves_more_solutions_than_published() {
         .into_iter()
         .find(|r| r.table == 4 && r.prior == prior && r.views == data.views)
         .unwrap();
+    let form =
+        Formulation::new(prior, data.views, Parametrization::Omega, data.kept.clone()).unwrap();
+    let Binding::Unknown(w_g) = form.bindings()[Symbol::G as usize] else {
+        panic!("w_g is an unknown of 1guvs");
+    };
     let c = certify_start_data(&data).unwrap();
-    let proven_k = (c.distinct as u64) << prior.focal_sign_symmetries();
+    let finite = c
+        .boxes
+        .iter()
+        .zip(&c.isolated)
+        .filter(|&(b, &alone)| {
+            alone
+                && b.as_ref().is_some_and(|b| {
+                    let z = b[w_g];
+                    !(z.re.contains_zero() && z.im.contains_zero())
+                })
+        })
+        .count();
+    let proven_k = (finite as u64) << prior.focal_sign_symmetries();
     assert!(
         proven_k > row.max.unwrap(),
-        "{} certified ω solutions give {proven_k} K solutions, published {:?}",
-        c.distinct,
+        "{finite} certified ω solutions with w_g ≠ 0 give {proven_k} K solutions, published {:?}",
         row.max
     );
 }
