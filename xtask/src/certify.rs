@@ -7,6 +7,9 @@ use solvers::start_data::StartData;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// How many uncertified solutions are listed by index.
+const SHOWN: usize = 20;
+
 #[derive(clap::Args)]
 pub struct Args {
     /// Start data files (`start-data/*.ron`).
@@ -29,6 +32,15 @@ pub fn run(args: &Args) -> Result<(), String> {
             c.distinct,
             clock.elapsed().as_secs_f64()
         );
+        let uncertified: Vec<usize> = (0..c.solutions).filter(|&i| c.boxes[i].is_none()).collect();
+        if !uncertified.is_empty() {
+            println!(
+                "{}: not certified (first {}): {:?}",
+                file.display(),
+                uncertified.len().min(SHOWN),
+                &uncertified[..uncertified.len().min(SHOWN)]
+            );
+        }
     }
     Ok(())
 }
