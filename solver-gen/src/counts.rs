@@ -156,6 +156,9 @@ pub struct Outcome {
     pub stagnation_loops: usize,
     /// Path jumps onto known solutions detected (`MonodromyResult::edge_conflicts`).
     pub edge_conflicts: u64,
+    /// Solutions of the reported fibre proven regular and pairwise distinct by the Krawczyk
+    /// test (`solver_gen::certify`): a proven lower bound of the count.
+    pub proven: Option<u64>,
     /// Time earlier processes spent on this class, when it resumed from their saved state;
     /// the result records it plus this process's time.
     pub earlier: Spent,
@@ -224,6 +227,11 @@ pub struct ClassResult {
     /// recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub edge_conflicts: Option<u64>,
+    /// A proven lower bound of the count: the solutions of the reported fibre that the
+    /// Krawczyk test proves regular and pairwise distinct (docs/homotopy.md §Certified lower
+    /// bounds; `None` in files written before session 21).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proven: Option<u64>,
     /// Time spent on the class, summed over every process that worked on it when it resumed
     /// from a loop state (time before a resume from a `.partial.ron` checkpoint is not known).
     pub wall_seconds: f64,
@@ -384,6 +392,7 @@ where
             stagnation_loops: Some(outcome.stagnation_loops),
             failed_paths: Some(outcome.failed_paths),
             edge_conflicts: Some(outcome.edge_conflicts),
+            proven: outcome.proven,
             wall_seconds: spent.wall_seconds,
             cpu_seconds: spent.cpu_seconds,
         };

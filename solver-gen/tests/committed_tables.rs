@@ -59,6 +59,26 @@ fn rows_with_consistent_data_have_one_count_for_all_classes() {
     }
 }
 
+/// A proven lower bound (the Krawczyk test on the reported fibre) never exceeds the count.
+#[test]
+fn proven_lower_bounds_are_below_their_counts() {
+    for classes in committed().values() {
+        for c in classes {
+            if let Some(proven) = c.proven {
+                assert!(
+                    proven <= c.solutions,
+                    "table {} {} M = {} class {}: {proven} proven, {} counted",
+                    c.table,
+                    c.prior,
+                    c.views,
+                    c.class,
+                    c.solutions
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn committed_counts_agree_with_the_published_tables_and_the_sign_relation() {
     let published = published().unwrap();

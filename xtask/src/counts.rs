@@ -396,7 +396,14 @@ fn solve(
             hooks.graph.display()
         );
         let more = generate::resume(&form, state, &second(*first))?;
-        return Ok(outcome(first, &more, stagnation_loops, earlier));
+        return Ok(outcome(
+            &form,
+            first,
+            None,
+            &more,
+            stagnation_loops,
+            earlier,
+        ));
     }
     let (result, report) = if let Some(SavedGraph { state, .. }) = &saved {
         if state.seed != seed {
@@ -445,9 +452,17 @@ fn solve(
     };
     if report.is_none() && result.may_hide_solutions() {
         let more = generate::extend(&form, &result.parameters, &result.solutions, &second(first))?;
-        return Ok(outcome(&first, &more, stagnation_loops, earlier));
+        return Ok(outcome(
+            &form,
+            &first,
+            Some(&result),
+            &more,
+            stagnation_loops,
+            earlier,
+        ));
     }
     Ok(Outcome {
+        proven: Some(proven(&form, &result)),
         solutions: first.count as u64,
         certified: report.as_ref().is_some_and(|t| t.certifies()),
         trace_residual: report.map(|t| t.residual),
@@ -459,14 +474,23 @@ fn solve(
     })
 }
 
-/// The uncertified outcome of a first graph and a second one: the larger fibre, all paths.
+/// The uncertified outcome of a first graph and a second one: the larger fibre, all paths;
+/// the proven bound of the second graph's result, or of the first's (`first_result`, when it
+/// is at hand: not after a resume) where that is larger.
 fn outcome(
+    form: &Formulation,
     first: &FirstGraph,
+    first_result: Option<&MonodromyResult>,
     more: &MonodromyResult,
     stagnation_loops: usize,
     earlier: Spent,
 ) -> Outcome {
+    let reported = match first_result {
+        Some(r) if r.count() > more.count() => r,
+        _ => more,
+    };
     Outcome {
+        proven: Some(proven(form, reported)),
         solutions: first.count.max(more.count()) as u64,
         certified: false,
         trace_residual: None,
@@ -476,6 +500,18 @@ fn outcome(
         stagnation_loops,
         earlier,
     }
+}
+
+/// The Krawczyk lower bound of a search's count (docs/homotopy.md §Certified lower bounds):
+/// the solutions of its larger fibre proven regular and pairwise distinct. It costs a few
+/// milliseconds per solution, a small fraction of the monodromy that found them.
+fn proven(form: &Formulation, result: &MonodromyResult) -> u64 {
+    let (p, x) = if result.node_solutions.len() > result.solutions.len() {
+        (&result.node_parameters, &result.node_solutions)
+    } else {
+        (&result.parameters, &result.solutions)
+    };
+    certify_fibre(form, p, x).distinct as u64
 }
 
 /// Runs shard `shard` of the selected jobs into `out`.

@@ -10,6 +10,7 @@ fn fake_solve(job: &Job, seed: u64) -> Result<Outcome, String> {
         failed_paths: 0,
         stagnation_loops: 2,
         edge_conflicts: 0,
+        proven: None,
         earlier: Spent::default(),
     })
 }

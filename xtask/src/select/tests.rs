@@ -192,6 +192,7 @@ fn fguv0_classes_tie_at_2313_by_sm_table_6_unless_a_certified_count_says_otherwi
             stagnation_loops: Some(2),
             failed_paths: Some(0),
             edge_conflicts: Some(0),
+            proven: None,
             wall_seconds: 0.0,
             cpu_seconds: 0.0,
         };
