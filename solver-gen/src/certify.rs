@@ -26,8 +26,9 @@
 //! completeness of a count) needs the trace test ([`crate::trace_test`]).
 //!
 //! The parameters are taken exactly as the stored doubles, so a certificate is about that
-//! instance; the box is centred at the stored solution after at most
-//! [`NEWTON_REFINEMENTS`] Newton steps in `f64`.
+//! instance. The box is centred at the stored solution after at most [`NEWTON_REFINEMENTS`]
+//! Newton steps with exact residuals, and `Y` is the `f64` inverse of the equilibrated
+//! Jacobian there (docs/homotopy.md §Certified lower bounds).
 
 use crate::error::Error;
 use crate::formulation::{Binding, Formulation};
