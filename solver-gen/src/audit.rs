@@ -57,7 +57,7 @@ impl FibreAudit {
 /// Audits both fibres of `state` (base first) under the depth flips `flips` (index sets of
 /// unknowns negated together, e.g. `Formulation::depth_sign_symmetries`).
 pub fn audit(state: &GraphState, flips: &[Vec<usize>]) -> [FibreAudit; 2] {
-    let (base, node) = (complex(&state.solutions), complex(&state.node_solutions));
+    let [(_, base), (_, node)] = state.fibres();
     let (mut on_base, mut on_node) = (vec![0; base.len()], vec![0; node.len()]);
     for &(a, b) in state.pairs.iter().flatten() {
         on_base[a] += 1;
@@ -89,13 +89,6 @@ fn seed_orbit(state: &GraphState) -> [Vec<bool>; 2] {
         (0..na).map(in_orbit).collect(),
         (na..na + nb).map(in_orbit).collect(),
     ]
-}
-
-fn complex(points: &[Vec<[f64; 2]>]) -> Vec<Vec<C64>> {
-    points
-        .iter()
-        .map(|x| x.iter().map(|&[re, im]| C64::new(re, im)).collect())
-        .collect()
 }
 
 fn fibre(

@@ -362,20 +362,19 @@ fn refine(form: &Formulation, p: &[C64], y: &[C64]) -> Option<Vec<Exact>> {
         }
         last = size;
         for (z, &s) in x.iter_mut().zip(step.iter()) {
-            *z = two_doubles(&z.sub(&Exact::of(s)?));
+            *z = two_doubles(&z.sub(&Exact::of(s)?))?;
         }
     }
     Some(x)
 }
 
 /// `z` rounded to the sum of two doubles per part (the nearest double and the nearest double
-/// to the rest), so that refinement does not grow the mantissas.
-fn two_doubles(z: &Exact) -> Exact {
-    let hi = z.enclose().mid();
-    let rest = z.sub(&Exact::of(hi).expect("finite"));
-    Exact::of(hi)
-        .expect("finite")
-        .add(&Exact::of(rest.enclose().mid()).expect("finite"))
+/// to the rest), so that refinement does not grow the mantissas; `None` beyond the range of
+/// doubles (a diverging refinement).
+fn two_doubles(z: &Exact) -> Option<Exact> {
+    let hi = Exact::of(z.enclose().mid())?;
+    let lo = Exact::of(z.sub(&hi).enclose().mid())?;
+    Some(hi.add(&lo))
 }
 
 #[cfg(test)]

@@ -538,6 +538,19 @@ pub struct GraphState {
     pub pairs: Vec<Vec<(usize, usize)>>,
 }
 
+impl GraphState {
+    /// The base fibre and the node fibre, each as `(parameters, solutions)` in complex form.
+    pub fn fibres(&self) -> [(Vec<C64>, Vec<Vec<C64>>); 2] {
+        let fibre = |p: &[[f64; 2]], x: &[Vec<[f64; 2]>]| {
+            (complex(p), x.iter().map(|s| complex(s)).collect())
+        };
+        [
+            fibre(&self.parameters, &self.solutions),
+            fibre(&self.node_parameters, &self.node_solutions),
+        ]
+    }
+}
+
 /// A monodromy computation in progress (resumable: the trace-test driver adds loops when the
 /// certificate fails).
 pub struct Monodromy<'a, S: ?Sized> {

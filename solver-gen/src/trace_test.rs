@@ -509,6 +509,26 @@ pub fn start_data(
     result: &MonodromyResult,
     trace: Option<&TraceReport>,
 ) -> solvers::start_data::StartData {
+    start_data_at(
+        form,
+        dropped,
+        seed,
+        &result.parameters,
+        &result.solutions,
+        trace,
+    )
+}
+
+/// The start data of the solutions `solutions` of `form` at `parameters` (one fibre of a
+/// search, e.g. a node of a saved loop state).
+pub fn start_data_at(
+    form: &crate::formulation::Formulation,
+    dropped: &[String],
+    seed: u64,
+    parameters: &[C64],
+    solutions: &[Vec<C64>],
+    trace: Option<&TraceReport>,
+) -> solvers::start_data::StartData {
     let pairs = |v: &[C64]| v.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
     solvers::start_data::StartData {
         schema_version: solvers::start_data::SCHEMA_VERSION,
@@ -521,9 +541,9 @@ pub fn start_data(
         kept: form.kept().to_vec(),
         dropped: dropped.to_vec(),
         seed,
-        start_parameters: pairs(&result.parameters),
-        solutions: result.solutions.iter().map(|s| pairs(s)).collect(),
-        solution_count: result.solutions.len(),
+        start_parameters: pairs(parameters),
+        solutions: solutions.iter().map(|s| pairs(s)).collect(),
+        solution_count: solutions.len(),
         trace_residual: trace.map_or(f64::NAN, |t| t.residual),
     }
 }

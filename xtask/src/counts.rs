@@ -11,8 +11,7 @@ use solver_gen::monodromy::{
     GraphState, LoopCheckpointHook, MonodromyOptions, MonodromyResult, Progress, ProgressHook,
 };
 use solver_gen::prior::Prior;
-use solvers::homotopy::C64;
-use solvers::start_data::StartData;
+use solver_gen::trace_test::start_data_at;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -133,19 +132,12 @@ pub fn inspect(file: &Path, save_fibre: Option<&Path>) -> Result<(), String> {
         state.stagnant
     );
     let flips = form.depth_sign_symmetries();
-    let complex = |v: &[[f64; 2]]| {
-        v.iter()
-            .map(|&[re, im]| C64::new(re, im))
-            .collect::<Vec<C64>>()
-    };
-    let fibres = [
-        ("base", &state.parameters, &state.solutions),
-        ("node", &state.node_parameters, &state.node_solutions),
-    ];
+    let fibres = state.fibres();
     // (certified solutions in the orbit, fibre index) of the fibre to save
     let mut best: Option<(usize, usize)> = None;
-    for (k, (&(name, p, points), f)) in fibres
+    for (k, ((name, (p, points)), f)) in ["base", "node"]
         .iter()
+        .zip(&fibres)
         .zip(solver_gen::audit::audit(state, &flips))
         .enumerate()
     {
@@ -162,11 +154,7 @@ pub fn inspect(file: &Path, save_fibre: Option<&Path>) -> Result<(), String> {
             flip_names(flips.len()),
             f.mirrored
         );
-        let c = certify_fibre(
-            &form,
-            &complex(p),
-            &points.iter().map(|x| complex(x)).collect::<Vec<_>>(),
-        );
+        let c = certify_fibre(&form, p, points);
         let proven = c.isolated_among(&f.in_orbit);
         println!(
             "{name}: {} of {} solutions certified (Krawczyk), {} in pairwise disjoint boxes, {proven} \
@@ -179,31 +167,15 @@ pub fn inspect(file: &Path, save_fibre: Option<&Path>) -> Result<(), String> {
         }
     }
     if let (Some(out), Some((_, k))) = (save_fibre, best) {
-        let (_, p, points) = fibres[k];
-        let pairs = |v: &[[f64; 2]]| v.iter().map(|&[re, im]| (re, im)).collect::<Vec<_>>();
-        let data = StartData {
-            schema_version: solvers::start_data::SCHEMA_VERSION,
-            generator_version: env!("CARGO_PKG_VERSION").to_string(),
-            name: format!(
-                "{}_M{}_class{}",
-                job.row.prior.prior(),
-                job.row.views,
-                job.class
-            ),
-            prior: job.row.prior.prior().to_string(),
-            views: form.views(),
-            points: form.points(),
-            parametrization: form.parametrization().to_string(),
-            kept: form.kept().to_vec(),
-            dropped: form.dropped_names(),
-            seed: state.seed,
-            start_parameters: pairs(p),
-            solutions: points.iter().map(|x| pairs(x)).collect(),
-            solution_count: points.len(),
-            trace_residual: f64::NAN,
-        };
-        data.save(out)
-            .map_err(|e| format!("{}: {e}", out.display()))?;
+        let (p, points) = &fibres[k];
+        let mut data = start_data_at(&form, &form.dropped_names(), state.seed, p, points, None);
+        data.name = format!(
+            "{}_M{}_class{}",
+            job.row.prior.prior(),
+            job.row.views,
+            job.class
+        );
+        generate::save_start_data(&data, out)?;
         println!("{}: {} solutions written", out.display(), points.len());
     }
     Ok(())
