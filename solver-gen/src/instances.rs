@@ -13,7 +13,8 @@ use crate::synthetic;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use solvers::homotopy::{duplicates, repair_detours, track_all, HomotopyError, ParameterPath};
-use solvers::homotopy::{PathResult, PathStatus, System, TrackerOptions, C64, DUPLICATE_TOL};
+use solvers::homotopy::{PathResult, PathStatus, System, TrackerOptions, ARC_HEIGHT};
+use solvers::homotopy::{C64, DUPLICATE_TOL};
 use std::collections::BTreeMap;
 
 /// How one instance went.
@@ -43,6 +44,32 @@ pub struct InstanceResult {
     /// The relative distance of the closest successful endpoint to the true solution.
     pub closest: f64,
     pub seconds: f64,
+    /// Whether every start solution was tracked a second time, along the arc of
+    /// [`ParameterPath::arc`] (the online solvers' `SolveOptions::second_pass`); the figures
+    /// above are then over both passes.
+    #[serde(default)]
+    pub second_pass: bool,
+    /// With the second pass: [`Self::closest`] over the first pass's endpoints alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_pass_closest: Option<f64>,
+}
+
+/// How [`run_instance`] tracks: the tracker's options and whether a second pass follows.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InstanceOptions {
+    pub tracker: TrackerOptions,
+    pub second_pass: bool,
+}
+
+impl InstanceOptions {
+    /// What a user of the online solvers gets: their tracker options (re-runs through complex
+    /// `t`, [`repair_detours`]) and, if asked, their second pass.
+    pub fn online(second_pass: bool) -> Self {
+        InstanceOptions {
+            tracker: solvers::online::SolveOptions::default().tracker,
+            second_pass,
+        }
+    }
 }
 
 /// Instance `index` of `seed` of `form`: a random real problem–solution pair drawn from its own
@@ -66,7 +93,8 @@ pub fn closest_to(results: &[PathResult], truth: &[f64]) -> f64 {
 
 /// Tracks every start solution of `starts` at `p0` to instance `index` of `seed` of `form`,
 /// evaluated by `system` (the formulation itself or its generated module), with `opts` (and,
-/// where they take detours, [`repair_detours`] afterwards, as the online solvers do).
+/// where they take detours, [`repair_detours`] afterwards, as the online solvers do; with
+/// `opts.second_pass`, then once more along the arc of height [`ARC_HEIGHT`]).
 pub fn run_instance(
     form: &Formulation,
     system: &dyn System,
@@ -74,16 +102,25 @@ pub fn run_instance(
     (p0, starts): (&[C64], &[Vec<C64>]),
     seed: u64,
     index: usize,
-    opts: &TrackerOptions,
+    opts: &InstanceOptions,
 ) -> Result<InstanceResult, HomotopyError> {
     let clock = std::time::Instant::now();
     let pair = instance(form, seed, index);
     let p1: Vec<C64> = pair.p.iter().map(|&v| C64::new(v, 0.0)).collect();
     let path = ParameterPath::segment(p0.to_vec(), p1);
-    let mut results = track_all(system, starts, &path, opts)?;
-    if opts.detour {
-        repair_detours(system, starts, &path, opts, &mut results)?;
+    let tracker = &opts.tracker;
+    let mut results = track_all(system, starts, &path, tracker)?;
+    if tracker.detour {
+        repair_detours(system, starts, &path, tracker, &mut results)?;
     }
+    let first_pass_closest = if opts.second_pass {
+        let arc = path.arc(ARC_HEIGHT).expect("a segment is not bent");
+        let closest = closest_to(&results, &pair.x);
+        results.extend(track_all(system, starts, &arc, tracker)?);
+        Some(closest)
+    } else {
+        None
+    };
     let (mut statuses, mut steps_by_status) = (BTreeMap::new(), BTreeMap::new());
     for r in &results {
         let key = format!("{:?}", r.status);
@@ -110,6 +147,8 @@ pub fn run_instance(
         found: closest <= DUPLICATE_TOL,
         closest,
         seconds: clock.elapsed().as_secs_f64(),
+        second_pass: opts.second_pass,
+        first_pass_closest,
     })
 }
 
@@ -123,6 +162,8 @@ pub struct Summary {
     pub failure_rate: f64,
     /// Instances whose true solution is not among the successful endpoints.
     pub missed: usize,
+    /// Instances whose true solution the first pass missed (= `missed` without second passes).
+    pub first_pass_missed: usize,
     pub steps_per_path: f64,
     /// Paths per status over all instances.
     pub statuses: BTreeMap<String, usize>,
@@ -148,6 +189,10 @@ pub fn summarize(results: &[InstanceResult]) -> Summary {
         failures,
         failure_rate: failures as f64 / paths.max(1) as f64,
         missed: results.iter().filter(|r| !r.found).count(),
+        first_pass_missed: results
+            .iter()
+            .filter(|r| r.first_pass_closest.map_or(!r.found, |c| c > DUPLICATE_TOL))
+            .count(),
         steps_per_path: steps as f64 / paths.max(1) as f64,
         statuses,
         duplicates: results.iter().map(|r| r.duplicates).sum(),
@@ -184,7 +229,7 @@ mod tests {
     fn complete_start_data_find_the_true_solution_of_each_instance() {
         let (form, mono) = calibrated_two_views();
         let (p0, starts) = (mono.parameters.clone(), mono.solutions.clone());
-        let opts = TrackerOptions::default();
+        let opts = InstanceOptions::default();
         let results: Vec<InstanceResult> = (0..3)
             .map(|i| run_instance(&form, &form, "t", (&p0, &starts), 7, i, &opts).unwrap())
             .collect();
@@ -197,12 +242,38 @@ mod tests {
         assert_eq!(s.statuses.values().sum::<usize>(), 60);
     }
 
+    /// With the second pass the first pass is unchanged (its closest endpoint is recorded
+    /// apart and equals the one-pass run's), every path is tracked twice, and the truth the
+    /// first pass found is still found.
+    #[test]
+    fn a_second_pass_tracks_every_path_again_and_keeps_the_first() {
+        let (form, mono) = calibrated_two_views();
+        let (p0, starts) = (mono.parameters.clone(), mono.solutions.clone());
+        let two = InstanceOptions {
+            second_pass: true,
+            ..InstanceOptions::default()
+        };
+        for i in 0..2 {
+            let run = |o| run_instance(&form, &form, "t", (&p0, &starts), 7, i, o).unwrap();
+            let (a, b) = (run(&InstanceOptions::default()), run(&two));
+            assert_eq!((a.paths, b.paths), (20, 40));
+            assert_eq!(
+                (a.first_pass_closest, b.first_pass_closest),
+                (None, Some(a.closest))
+            );
+            assert!(b.found && b.closest <= a.closest && b.second_pass);
+            // Complete start data: the arc reaches the same 20 solutions, all duplicates.
+            assert_eq!(b.duplicates, a.duplicates + 20);
+            assert_eq!(summarize(&[a, b]).first_pass_missed, 0);
+        }
+    }
+
     /// Without the true solution's path the instance is reported missed.
     #[test]
     fn an_instance_is_missed_when_no_start_solution_leads_to_the_truth() {
         let (form, mono) = calibrated_two_views();
         let p0 = mono.parameters.clone();
-        let opts = TrackerOptions::default();
+        let opts = InstanceOptions::default();
         let full = run_instance(&form, &form, "t", (&p0, &mono.solutions), 3, 0, &opts).unwrap();
         assert!(full.found);
         // Drop the start solution whose path reaches the truth (the closest endpoint).

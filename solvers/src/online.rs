@@ -24,7 +24,7 @@ use crate::camera::{GeometryError, ImageFrame, Intrinsics, KnownIntrinsics, Norm
 use crate::cameras::{Candidate, Prior, Track};
 use crate::homotopy::{
     duplicates, repair_detours, track_all_observed, track_with, HomotopyError, ParameterPath,
-    PathResult, PathStatus, System, TrackerOptions, Workspace, C64,
+    PathResult, PathStatus, System, TrackerOptions, Workspace, ARC_HEIGHT, C64,
 };
 use crate::metrics::reprojection_error;
 use crate::pose::{poses, Pose};
@@ -143,7 +143,7 @@ impl StatusCounts {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SolveReport<const N: usize> {
     pub solutions: Vec<Solution<N>>,
-    /// Paths tracked (= start solutions).
+    /// Paths tracked (the start solutions, twice with [`SolveOptions::second_pass`]).
     pub paths: usize,
     /// Paths ending in a regular solution (`PathStatus::Success`) that no earlier path reached:
     /// the distinct solutions found (`homotopy::duplicates`).
@@ -158,6 +158,8 @@ pub struct SolveReport<const N: usize> {
     pub steps: usize,
     /// Rejected steps, summed.
     pub rejected_steps: usize,
+    /// Distinct solutions that only the second pass reached (0 without it).
+    pub second_pass_found: usize,
 }
 
 /// Settings of a solve.
@@ -168,6 +170,11 @@ pub struct SolveOptions {
     /// The conditioning frame; `None`: the bounding box of the points of all three views.
     pub frame: Option<ImageFrame>,
     pub tracker: TrackerOptions,
+    /// Track every start solution a second time, along the arc through complex `t` of height
+    /// [`ARC_HEIGHT`] ([`ParameterPath::arc`]), and keep the endpoints the segment's paths did
+    /// not reach (docs/homotopy.md §Second pass). Twice the cost; for users who want every
+    /// solution the start data can give rather than speed. Off by default.
+    pub second_pass: bool,
 }
 
 impl Default for SolveOptions {
@@ -188,6 +195,7 @@ impl Default for SolveOptions {
                 detour: true,
                 ..TrackerOptions::default()
             },
+            second_pass: false,
         }
     }
 }
@@ -410,32 +418,47 @@ impl<S: System, const N: usize> Solver<S, N> {
         on_path: &(dyn Fn() + Sync),
     ) -> Result<SolveReport<N>, SolveError> {
         let norm = conditioning(pixels, opts)?;
-        let path = ParameterPath::segment(self.start.parameters.clone(), target(&norm, pixels));
-        let (system, starts) = (&self.system, &self.start.solutions);
-        let mut ends = if opts.parallel {
-            track_all_observed(system, starts, &path, &opts.tracker, on_path)?
-        } else {
-            let mut ws = Workspace::new(system);
-            starts
-                .iter()
-                .enumerate()
-                .map(|(i, s)| {
-                    let r = track_with(system, &mut ws, s, &path, &opts.tracker, i as u64);
-                    on_path();
-                    r
-                })
-                .collect::<Result<_, _>>()?
-        };
+        let segment = ParameterPath::segment(self.start.parameters.clone(), target(&norm, pixels));
+        let mut ends = self.track(&segment, opts, on_path)?;
         if opts.tracker.detour {
             repair_detours(
                 &self.system,
                 &self.start.solutions,
-                &path,
+                &segment,
                 &opts.tracker,
                 &mut ends,
             )?;
         }
-        Ok(self.report(&ends, &norm, pixels))
+        let first = ends.len();
+        if opts.second_pass {
+            let arc = segment.arc(ARC_HEIGHT).expect("a segment is not bent");
+            ends.extend(self.track(&arc, opts, on_path)?);
+        }
+        Ok(self.report(&ends, first, &norm, pixels))
+    }
+
+    /// Every start solution tracked along `path`, in parallel or on this thread as `opts` say,
+    /// calling `on_path` as each path ends.
+    fn track(
+        &self,
+        path: &ParameterPath,
+        opts: &SolveOptions,
+        on_path: &(dyn Fn() + Sync),
+    ) -> Result<Vec<PathResult>, HomotopyError> {
+        let (system, starts) = (&self.system, &self.start.solutions);
+        if opts.parallel {
+            return track_all_observed(system, starts, path, &opts.tracker, on_path);
+        }
+        let mut ws = Workspace::new(system);
+        starts
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let r = track_with(system, &mut ws, s, path, &opts.tracker, i as u64);
+                on_path();
+                r
+            })
+            .collect()
     }
 
     /// The candidate cameras of `solve` on a RANSAC sample (`sample[point][view]`), with the
@@ -464,6 +487,7 @@ impl<S: System, const N: usize> Solver<S, N> {
     fn report(
         &self,
         ends: &[PathResult],
+        first_pass: usize,
         norm: &Normalisation,
         pixels: &[[[f64; 2]; N]; 3],
     ) -> SolveReport<N> {
@@ -477,14 +501,18 @@ impl<S: System, const N: usize> Solver<S, N> {
             real: 0,
             steps: 0,
             rejected_steps: 0,
+            second_pass_found: 0,
         };
-        for (end, &dup) in ends.iter().zip(&dup) {
+        for (k, (end, &dup)) in ends.iter().zip(&dup).enumerate() {
             report.steps += end.steps;
             report.rejected_steps += end.rejected;
             if dup {
                 continue;
             }
             report.statuses.add(end.status);
+            if k >= first_pass && end.is_success() {
+                report.second_pass_found += 1;
+            }
             if let Some(x) = end.is_success().then(|| real_part(end)).flatten() {
                 report.real += 1;
                 if let Some(s) = self.physical(&x, norm, pixels) {

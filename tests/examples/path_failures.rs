@@ -13,7 +13,9 @@
 //! `cargo xtask instances`: a real target with a known real solution, as a consistent scene
 //! gives), with the distance of the closest endpoint to its true solution; with `NOISE=σ` its
 //! parameters (normalised image coordinates) get Gaussian noise of that deviation first;
-//! `SHOW_X=1` prints the last point of every failed path.
+//! `SHOW_X=1` prints the last point of every failed path; `ARC=h` tracks along the arc
+//! `ParameterPath::arc(h)` through complex `t` instead of the straight segment (the second
+//! pass of the online solvers has `h = ARC_HEIGHT`).
 use autocal_tests::{knob, tracker_knobs};
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
@@ -73,8 +75,14 @@ fn main() {
 }
 
 fn run<S: System>(sys: &S, form: &Formulation, data: StartData) {
+    let arc = knob("ARC", 0.0);
     let track = |sols: &[Vec<C64>], p0: &[C64], p1: &[C64], opts: &TrackerOptions| {
-        let path = ParameterPath::segment(p0.to_vec(), p1.to_vec());
+        let segment = ParameterPath::segment(p0.to_vec(), p1.to_vec());
+        let path = if arc == 0.0 {
+            segment
+        } else {
+            segment.arc(arc).expect("a segment is not bent")
+        };
         let mut res = track_all(sys, sols, &path, opts).unwrap();
         if opts.detour {
             let n = repair_detours(sys, sols, &path, opts, &mut res).unwrap();

@@ -6,7 +6,7 @@ use crate::generate::evaluator;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use solver_gen::counts::Shard;
 use solver_gen::formulation::Formulation;
-use solver_gen::instances::{run_instance, summarize, InstanceResult};
+use solver_gen::instances::{run_instance, summarize, InstanceOptions, InstanceResult};
 use solvers::start_data::StartData;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -26,6 +26,14 @@ pub struct Args {
     /// Run the instances `i ≡ index (mod count)` only, e.g. `3/8`.
     #[arg(long, default_value = "0/1")]
     shard: Shard,
+    /// Run these instances only (comma-separated indices, e.g. `816,853`), instead of
+    /// `--count` and `--shard`.
+    #[arg(long, value_delimiter = ',')]
+    indices: Option<Vec<usize>>,
+    /// Track every start solution a second time, along an arc through complex `t`, as
+    /// `autocal solve --second-pass` does (docs/homotopy.md §Second pass).
+    #[arg(long)]
+    second_pass: bool,
     /// Directory of the per-instance results (`instance_00042.json`); finished ones are skipped.
     #[arg(long, default_value = "target/instances")]
     out: PathBuf,
@@ -54,15 +62,20 @@ fn read(out: &Path, index: usize) -> Result<Option<InstanceResult>, String> {
     }
 }
 
-/// A finished result must be of this start data and seed: mixing runs would give a wrong sum.
-fn check_provenance(r: &InstanceResult, name: &str, seed: u64, out: &Path) -> Result<(), String> {
-    if r.start != name || r.seed != seed {
+/// A finished result must be of this start data, seed and number of passes: mixing runs would
+/// give a wrong sum.
+fn check_provenance(r: &InstanceResult, name: &str, args: &Args) -> Result<(), String> {
+    let passes = |second: bool| if second { "two passes" } else { "one pass" };
+    if r.start != name || r.seed != args.seed || r.second_pass != args.second_pass {
         return Err(format!(
-            "{} holds instance {} of `{}` seed {}, not of `{name}` seed {seed}: use another --out",
-            out.display(),
+            "{} holds instance {} of `{}` seed {} ({}), not of `{name}` seed {} ({}): use another --out",
+            args.out.display(),
             r.index,
             r.start,
-            r.seed
+            r.seed,
+            passes(r.second_pass),
+            args.seed,
+            passes(args.second_pass),
         ));
     }
     Ok(())
@@ -79,10 +92,13 @@ pub fn run(args: &Args) -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     let system = evaluator(&form);
     let (p0, starts) = (data.start_parameters_c(), data.solutions_c());
-    let mine: Vec<usize> = (0..args.count)
-        .skip(args.shard.index)
-        .step_by(args.shard.count)
-        .collect();
+    let mine: Vec<usize> = match &args.indices {
+        Some(list) => list.clone(),
+        None => (0..args.count)
+            .skip(args.shard.index)
+            .step_by(args.shard.count)
+            .collect(),
+    };
     let bar = if std::io::stderr().is_terminal() && !args.json && !args.summary_only {
         ProgressBar::with_draw_target(Some(mine.len() as u64), ProgressDrawTarget::stderr())
     } else {
@@ -93,11 +109,11 @@ pub fn run(args: &Args) -> Result<(), String> {
             .map_err(|e| e.to_string())?,
     );
     // What a user gets: the online solvers' re-runs through complex `t` and repair.
-    let opts = solvers::online::SolveOptions::default().tracker;
+    let opts = InstanceOptions::online(args.second_pass);
     let mut done = Vec::new();
     for &i in &mine {
         if let Some(r) = read(&args.out, i)? {
-            check_provenance(&r, &data.name, args.seed, &args.out)?;
+            check_provenance(&r, &data.name, args)?;
             done.push(r);
         } else if !args.summary_only {
             let r = run_instance(
@@ -131,7 +147,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     } else {
         println!(
             "{}: {} of {} instances, {} paths, {} failed ({:.4} %, at most {} in one instance), \
-             true solution missed {} times, {:.1} steps/path, {:.0} s",
+             true solution missed {} times ({} by the first pass), {:.1} steps/path, {:.0} s",
             data.name,
             s.instances,
             mine.len(),
@@ -140,6 +156,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             100.0 * s.failure_rate,
             s.worst_instance_failures,
             s.missed,
+            s.first_pass_missed,
             s.steps_per_path,
             s.seconds
         );

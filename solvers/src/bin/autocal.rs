@@ -54,6 +54,10 @@ struct SolveArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
+    /// Track every path a second time along an arc through complex `t` and keep the solutions
+    /// the first pass missed (twice the time; docs/homotopy.md §Second pass).
+    #[arg(long)]
+    second_pass: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -174,9 +178,11 @@ fn solve_exact<S: System + Clone, const N: usize>(
     });
     let opts = SolveOptions {
         frame: Some(frame_of(tracks)?),
+        second_pass: a.second_pass,
         ..SolveOptions::default()
     };
-    let bar = path_bar(solver.paths(), a.json);
+    let passes = if a.second_pass { 2 } else { 1 };
+    let bar = path_bar(passes * solver.paths(), a.json);
     let start = Instant::now();
     let report = solver.solve_observed(&points, &opts, &|| bar.inc(1));
     let seconds = start.elapsed().as_secs_f64();
@@ -192,6 +198,7 @@ fn solve_exact<S: System + Clone, const N: usize>(
             "statuses": report.statuses,
             "real": report.real,
             "steps": report.steps,
+            "second_pass_found": report.second_pass_found,
             "solutions": solutions,
         });
         println!(

@@ -25,6 +25,16 @@ pub const DETOUR: f64 = 0.02;
 /// last.
 pub const WIDE_DETOUR: f64 = 0.1;
 
+/// Height of the arc through complex `t` of a solve's *second pass* ([`ParameterPath::arc`],
+/// `SolveOptions::second_pass`, docs/homotopy.md §Second pass): `|Im τ| ≤ ARC_HEIGHT/4`, three
+/// times the wide detour's. The second pass tracks every start solution again along this arc
+/// and keeps the endpoints no path of the first pass reached. Its homotopy class differs from
+/// the segment's by every singularity of the strip in between, so a solution that the segment
+/// leads to only through a near-singularity (as on two of 474 consistent fguv0 instances) is
+/// reached from another start solution; measured there at heights `±0.3`, both sides found
+/// the missed solution.
+pub const ARC_HEIGHT: f64 = 0.3;
+
 /// A (possibly bent) segment from `p₀` to `p₁` in parameter space.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterPath {
@@ -68,10 +78,17 @@ impl ParameterPath {
             2 => WIDE_DETOUR,
             _ => return None,
         };
+        self.arc(f64::from(side.signum()) * height)
+    }
+
+    /// The straight segment taken along the arc `τ(t) = t + i·h·t(1 − t)` of the complex
+    /// `t`-line (the bend `i·h·(p₁ − p₀)`; `h > 0` passes above the real segment, `h < 0`
+    /// below, `|Im τ| ≤ |h|/4`); `None` for a bent path.
+    pub fn arc(&self, height: f64) -> Option<Self> {
         if self.bend.is_some() {
             return None;
         }
-        let lift = C64::new(0.0, f64::from(side.signum()) * height);
+        let lift = C64::new(0.0, height);
         let bend = self
             .start
             .iter()

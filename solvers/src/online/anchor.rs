@@ -111,6 +111,6 @@ impl<S: System, const N: usize> Solver<S, N> {
         if opts.tracker.detour {
             repair_detours(&self.system, &start, &path, &opts.tracker, &mut ends)?;
         }
-        Ok(self.report(&ends, &norm, pixels))
+        Ok(self.report(&ends, ends.len(), &norm, pixels))
     }
 }

@@ -779,3 +779,43 @@ fn a_path_through_infinity_keeps_the_truth_of_degenerate_scene_163() {
     assert_eq!(r.status, PathStatus::Success, "{r:?}");
     assert!(dist(&r.x, &truth) < 1e-8, "{r:?}");
 }
+
+/// The second pass ([`SolveOptions::second_pass`]) leaves the first pass as it was and adds
+/// only solutions no path of the first pass reached, all of them genuine. On 60 of the fguv0
+/// start solutions and a noiseless scene, the arc leads some of them to solutions their
+/// segments do not reach (its homotopy class differs by the branch points of the strip in
+/// between), so it adds some.
+#[test]
+#[cfg_attr(
+    not(start_data_fguv0),
+    ignore = "start-data/fguv0.ron absent at build time: run `cargo xtask generate --solver fguv0`"
+)]
+fn a_second_pass_keeps_the_first_and_adds_what_it_missed() {
+    use crate::generated::fguv0::DepthEquations;
+    let text = embedded::ron("fguv0").unwrap();
+    let mut data = StartData::from_ron(text, "fguv0").unwrap();
+    data.solutions.truncate(60);
+    let solver = Solver::<_, 5>::from_start_data(DepthEquations, "x", Prior::Fguv0, &data).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(18);
+    let sc: Scene<5> = scene::sample(&SceneConfig::paper("fguv0").unwrap(), &mut rng).unwrap();
+    let points = sc.points.map(|v| v.map(|[x, y]| Point2::new(x, y)));
+    let one = SolveOptions {
+        frame: Some(frame()),
+        ..SolveOptions::default()
+    };
+    let two = SolveOptions {
+        second_pass: true,
+        ..one.clone()
+    };
+    let a = solver.solve_with(&points, &one).unwrap();
+    let b = solver.solve_with(&points, &two).unwrap();
+    assert_eq!((a.paths, b.paths, a.second_pass_found), (60, 120, 0));
+    // Every solution of the first pass is there, bit for bit, in the same order.
+    assert_eq!(b.solutions[..a.solutions.len()], a.solutions[..]);
+    assert_eq!(b.paths_succeeded, a.paths_succeeded + b.second_pass_found);
+    assert!(b.second_pass_found > 0, "{b:?}");
+    // The new real solutions are cameras that reproject the data (`Re` at rounding level).
+    for s in &b.solutions[a.solutions.len()..] {
+        assert!(s.residual < 1e-6, "{s:?}");
+    }
+}
