@@ -233,7 +233,14 @@ fn solve_json_has_the_documented_fields() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for field in ["solver", "paths", "paths_succeeded", "seconds", "solutions"] {
+    for field in [
+        "solver",
+        "paths",
+        "paths_succeeded",
+        "seconds",
+        "second_pass_found",
+        "solutions",
+    ] {
         assert!(v.get(field).is_some(), "missing {field}");
     }
     assert!(v["paths"].as_u64().unwrap() >= v["paths_succeeded"].as_u64().unwrap());

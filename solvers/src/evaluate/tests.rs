@@ -426,3 +426,42 @@ fn a_run_directory_refuses_other_options_and_names_a_corrupt_unit() {
     assert!(store::evaluate_in(&[&mock], &o, &dir, (2, 2), &quiet).is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The four noiseless degenerate scenes of the committed 1000-scene run (seed 0,
+/// docs/evaluation.md) whose true K one pass does not find — 542 (the wrong candidate), 562,
+/// 670, 917 (failed) — give it with the second pass (`SolveOptions::second_pass`,
+/// docs/homotopy.md §Second pass). Every other scene keeps its truth, since the first pass is
+/// unchanged.
+#[test]
+#[ignore = "long: four full fguv0 solves of two passes, about 7 min of one core"]
+fn the_second_pass_finds_the_true_k_of_the_four_degenerate_scenes_one_pass_misses() {
+    use crate::online::SolveOptions;
+    use nalgebra::Point2;
+    let solver = crate::fguv0::solver().unwrap();
+    let cfg = SceneConfig {
+        layout: Layout::KruppaDegenerate,
+        ..SceneConfig::paper("fguv0").unwrap()
+    };
+    let opts = SolveOptions {
+        second_pass: true,
+        ..SolveOptions::default()
+    };
+    for j in [542, 562, 670, 917] {
+        let sc = clean_scene(&cfg, 0, j).unwrap();
+        let points = std::array::from_fn(|v| {
+            std::array::from_fn(|p| Point2::new(sc.points[v][p][0], sc.points[v][p][1]))
+        });
+        let report = solver.solve_with(&points, &opts).unwrap();
+        let best = report
+            .solutions
+            .iter()
+            .map(|s| (s.k - sc.k).norm() / sc.k.norm())
+            .fold(f64::INFINITY, f64::min);
+        eprintln!(
+            "scene {j}: {} candidates, {} distinct solutions only the second pass reached, closest K {best:.1e}",
+            report.solutions.len(),
+            report.second_pass_found
+        );
+        assert!(best <= 1e-6, "scene {j}: closest K {best:e}");
+    }
+}
