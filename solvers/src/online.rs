@@ -9,7 +9,8 @@
 //!    1; the priors of these solvers know nothing else, so SM §7 has nothing to remove);
 //! 2. builds the real target parameters (view-major, the `x` then the `y` coordinates);
 //! 3. tracks every start solution along the segment `p₀ → p₁` (`homotopy::track_all`; `p₀` is
-//!    a generic complex point, so the segment avoids the discriminant with probability one);
+//!    a generic complex point, so the segment avoids the discriminant with probability one;
+//!    with [`SolveOptions::second_pass`], then once more along an arc through complex `t`);
 //! 4. keeps the successful endpoints that are real ([`IMAG_TOL`]) with `w_f, w_g > 0` and all
 //!    depths positive (cheirality; `λ_11 = 1` fixes the sign of the homogeneous depths);
 //! 5. undoes the conditioning on `K` (`K = A⁻¹ K̃`; depths are unchanged) and recovers the poses
