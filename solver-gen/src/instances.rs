@@ -114,9 +114,8 @@ pub fn run_instance(
         repair_detours(system, starts, &path, tracker, &mut results)?;
     }
     let first_pass_closest = if opts.second_pass {
-        let arc = path.arc(ARC_HEIGHT).expect("a segment is not bent");
         let closest = closest_to(&results, &pair.x);
-        results.extend(track_all(system, starts, &arc, tracker)?);
+        results.extend(track_all(system, starts, &path.arc(ARC_HEIGHT), tracker)?);
         Some(closest)
     } else {
         None

@@ -432,8 +432,7 @@ impl<S: System, const N: usize> Solver<S, N> {
         }
         let first = ends.len();
         if opts.second_pass {
-            let arc = segment.arc(ARC_HEIGHT).expect("a segment is not bent");
-            ends.extend(self.track(&arc, opts, on_path)?);
+            ends.extend(self.track(&segment.arc(ARC_HEIGHT), opts, on_path)?);
         }
         Ok(self.report(&ends, first, &norm, pixels))
     }

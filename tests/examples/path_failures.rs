@@ -81,7 +81,7 @@ fn run<S: System>(sys: &S, form: &Formulation, data: StartData) {
         let path = if arc == 0.0 {
             segment
         } else {
-            segment.arc(arc).expect("a segment is not bent")
+            segment.arc(arc)
         };
         let mut res = track_all(sys, sols, &path, opts).unwrap();
         if opts.detour {

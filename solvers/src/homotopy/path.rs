@@ -78,16 +78,16 @@ impl ParameterPath {
             2 => WIDE_DETOUR,
             _ => return None,
         };
-        self.arc(f64::from(side.signum()) * height)
-    }
-
-    /// The straight segment taken along the arc `τ(t) = t + i·h·t(1 − t)` of the complex
-    /// `t`-line (the bend `i·h·(p₁ − p₀)`; `h > 0` passes above the real segment, `h < 0`
-    /// below, `|Im τ| ≤ |h|/4`); `None` for a bent path.
-    pub fn arc(&self, height: f64) -> Option<Self> {
         if self.bend.is_some() {
             return None;
         }
+        Some(self.arc(f64::from(side.signum()) * height))
+    }
+
+    /// The straight segment `p₀ → p₁` between this path's ends, taken along the arc `τ(t) = t
+    /// + i·h·t(1 − t)` of the complex `t`-line (the bend `i·h·(p₁ − p₀)`; `h > 0` passes above
+    /// the real segment, `h < 0` below, `|Im τ| ≤ |h|/4`).
+    pub fn arc(&self, height: f64) -> Self {
         let lift = C64::new(0.0, height);
         let bend = self
             .start
@@ -95,11 +95,7 @@ impl ParameterPath {
             .zip(&self.target)
             .map(|(&a, &b)| (b - a) * lift)
             .collect();
-        Some(ParameterPath::bent(
-            self.start.clone(),
-            self.target.clone(),
-            bend,
-        ))
+        ParameterPath::bent(self.start.clone(), self.target.clone(), bend)
     }
 
     /// The reversed path (from `p₁` to `p₀`, same curve).
