@@ -12,8 +12,8 @@ use crate::monodromy::relative_distance;
 use crate::synthetic;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use solvers::homotopy::{duplicates, repair_detours, track_all, HomotopyError, ParameterPath};
-use solvers::homotopy::{PathResult, PathStatus, System, TrackerOptions, ARC_HEIGHT};
+use solvers::homotopy::{duplicates, passes, repair_detours, track_all, HomotopyError};
+use solvers::homotopy::{PathResult, PathStatus, System, TrackerOptions};
 use solvers::homotopy::{C64, DUPLICATE_TOL};
 use std::collections::BTreeMap;
 
@@ -44,9 +44,13 @@ pub struct InstanceResult {
     /// The relative distance of the closest successful endpoint to the true solution.
     pub closest: f64,
     pub seconds: f64,
-    /// Whether every start solution was tracked a second time, along the arc of
-    /// [`ParameterPath::arc`] (the online solvers' `SolveOptions::second_pass`); the figures
-    /// above are then over both passes.
+    /// Height of the first pass's arc through complex `t` ([`InstanceOptions::arc_height`];
+    /// `0`, the straight segment, in files written before it was recorded).
+    #[serde(default)]
+    pub arc_height: f64,
+    /// Whether every start solution was tracked a second time, along the other path of
+    /// [`passes`] (the online solvers' `SolveOptions::second_pass`); the figures above are
+    /// then over both passes.
     #[serde(default)]
     pub second_pass: bool,
     /// With the second pass: [`Self::closest`] over the first pass's endpoints alone.
@@ -54,19 +58,24 @@ pub struct InstanceResult {
     pub first_pass_closest: Option<f64>,
 }
 
-/// How [`run_instance`] tracks: the tracker's options and whether a second pass follows.
+/// How [`run_instance`] tracks: the tracker's options, the first pass's path and whether a
+/// second pass follows ([`passes`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct InstanceOptions {
     pub tracker: TrackerOptions,
+    /// Height of the first pass's arc through complex `t` (`0`: the straight segment).
+    pub arc_height: f64,
     pub second_pass: bool,
 }
 
 impl InstanceOptions {
     /// What a user of the online solvers gets: their tracker options (re-runs through complex
-    /// `t`, [`repair_detours`]) and, if asked, their second pass.
+    /// `t`, [`repair_detours`]), their first pass and, if asked, their second pass.
     pub fn online(second_pass: bool) -> Self {
+        let solve = solvers::online::SolveOptions::default();
         InstanceOptions {
-            tracker: solvers::online::SolveOptions::default().tracker,
+            tracker: solve.tracker,
+            arc_height: solve.arc_height,
             second_pass,
         }
     }
@@ -93,8 +102,8 @@ pub fn closest_to(results: &[PathResult], truth: &[f64]) -> f64 {
 
 /// Tracks every start solution of `starts` at `p0` to instance `index` of `seed` of `form`,
 /// evaluated by `system` (the formulation itself or its generated module), with `opts` (and,
-/// where they take detours, [`repair_detours`] afterwards, as the online solvers do; with
-/// `opts.second_pass`, then once more along the arc of height [`ARC_HEIGHT`]).
+/// where they take detours, [`repair_detours`] after a pass along the segment, as the online
+/// solvers do): the passes of [`passes`] for `opts.arc_height` and `opts.second_pass`.
 pub fn run_instance(
     form: &Formulation,
     system: &dyn System,
@@ -107,19 +116,18 @@ pub fn run_instance(
     let clock = std::time::Instant::now();
     let pair = instance(form, seed, index);
     let p1: Vec<C64> = pair.p.iter().map(|&v| C64::new(v, 0.0)).collect();
-    let path = ParameterPath::segment(p0.to_vec(), p1);
     let tracker = &opts.tracker;
-    let mut results = track_all(system, starts, &path, tracker)?;
-    if tracker.detour {
-        repair_detours(system, starts, &path, tracker, &mut results)?;
+    let (mut results, mut first_pass_closest) = (Vec::new(), None);
+    for path in passes(p0.to_vec(), p1, opts.arc_height, opts.second_pass) {
+        if !results.is_empty() {
+            first_pass_closest = Some(closest_to(&results, &pair.x));
+        }
+        let mut pass = track_all(system, starts, &path, tracker)?;
+        if tracker.detour {
+            repair_detours(system, starts, &path, tracker, &mut pass)?;
+        }
+        results.extend(pass);
     }
-    let first_pass_closest = if opts.second_pass {
-        let closest = closest_to(&results, &pair.x);
-        results.extend(track_all(system, starts, &path.arc(ARC_HEIGHT), tracker)?);
-        Some(closest)
-    } else {
-        None
-    };
     let (mut statuses, mut steps_by_status) = (BTreeMap::new(), BTreeMap::new());
     for r in &results {
         let key = format!("{:?}", r.status);
@@ -146,6 +154,7 @@ pub fn run_instance(
         found: closest <= DUPLICATE_TOL,
         closest,
         seconds: clock.elapsed().as_secs_f64(),
+        arc_height: opts.arc_height,
         second_pass: opts.second_pass,
         first_pass_closest,
     })

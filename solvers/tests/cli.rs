@@ -155,6 +155,21 @@ fn bad_arguments_are_rejected_in_one_line() {
         &["solve", "--solver", "fguv0", "--input", &p],
         "needs exactly 5",
     );
+    let five = file("five.json", json(&tracks(5)).as_bytes());
+    for height in ["NaN", "inf"] {
+        rejects(
+            &[
+                "solve",
+                "--solver",
+                "fguv0",
+                "--input",
+                &five.display().to_string(),
+                "--arc-height",
+                height,
+            ],
+            "is not a finite number",
+        );
+    }
     rejects(
         &[
             "calibrate",

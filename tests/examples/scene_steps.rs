@@ -8,7 +8,8 @@
 //!
 //! Knobs (environment): `SEED0`, `SEED1` = the scene seeds `SEED0..SEED1` (default 0..3),
 //! `SIGMA` = pixel noise (default 0), the tracker knobs of [`autocal_tests::tracker_knobs`]
-//! (defaults: the online solvers' options), `NPATHS=n` = only the first `n` start solutions,
+//! (defaults: the online solvers' options), `ARC=h` = the first pass's arc height
+//! (`SolveOptions::arc_height`; `0` the straight segment), `NPATHS=n` = only the first `n` start solutions,
 //! `PATH_ONLY=i,j,…` = only these start solutions.
 use autocal_tests::{knob, tracker_knobs};
 use nalgebra::Point2;
@@ -31,6 +32,7 @@ fn main() {
     let base = SolveOptions::default();
     let opts = SolveOptions {
         tracker: tracker_knobs(base.tracker.clone()),
+        arc_height: knob("ARC", base.arc_height),
         ..base
     };
     let (mut steps, mut rejected, mut paths, mut distinct, mut failed) = (0, 0, 0, 0, 0);

@@ -30,8 +30,14 @@ pub struct Args {
     /// `--count` and `--shard`.
     #[arg(long, value_delimiter = ',')]
     indices: Option<Vec<usize>>,
-    /// Track every start solution a second time, along an arc through complex `t`, as
-    /// `autocal solve --second-pass` does (docs/homotopy.md §Second pass).
+    /// Height of the first pass's arc through complex `t`, as `autocal solve --arc-height`
+    /// (`0`: the straight segment, the only path until session 23; docs/homotopy.md §The arc
+    /// first).
+    #[arg(long, default_value_t = solvers::homotopy::ARC_HEIGHT)]
+    arc_height: f64,
+    /// Track every start solution a second time, along the other path (the segment after an
+    /// arc, an arc after the segment), as `autocal solve --second-pass` does (docs/homotopy.md
+    /// §Second pass).
     #[arg(long)]
     second_pass: bool,
     /// Directory of the per-instance results (`instance_00042.json`); finished ones are skipped.
@@ -62,20 +68,24 @@ fn read(out: &Path, index: usize) -> Result<Option<InstanceResult>, String> {
     }
 }
 
-/// A finished result must be of this start data, seed and number of passes: mixing runs would
-/// give a wrong sum.
+/// A finished result must be of this start data, seed and passes: mixing runs would give a
+/// wrong sum.
 fn check_provenance(r: &InstanceResult, name: &str, args: &Args) -> Result<(), String> {
-    let passes = |second: bool| if second { "two passes" } else { "one pass" };
-    if r.start != name || r.seed != args.seed || r.second_pass != args.second_pass {
+    let passes = |arc: f64, second: bool| {
+        let count = if second { "two passes" } else { "one pass" };
+        format!("arc height {arc}, {count}")
+    };
+    let same_passes = r.arc_height == args.arc_height && r.second_pass == args.second_pass;
+    if r.start != name || r.seed != args.seed || !same_passes {
         return Err(format!(
             "{} holds instance {} of `{}` seed {} ({}), not of `{name}` seed {} ({}): use another --out",
             args.out.display(),
             r.index,
             r.start,
             r.seed,
-            passes(r.second_pass),
+            passes(r.arc_height, r.second_pass),
             args.seed,
-            passes(args.second_pass),
+            passes(args.arc_height, args.second_pass),
         ));
     }
     Ok(())
@@ -109,7 +119,16 @@ pub fn run(args: &Args) -> Result<(), String> {
             .map_err(|e| e.to_string())?,
     );
     // What a user gets: the online solvers' re-runs through complex `t` and repair.
-    let opts = InstanceOptions::online(args.second_pass);
+    if !args.arc_height.is_finite() {
+        return Err(format!(
+            "--arc-height {} is not a finite number",
+            args.arc_height
+        ));
+    }
+    let opts = InstanceOptions {
+        arc_height: args.arc_height,
+        ..InstanceOptions::online(args.second_pass)
+    };
     let mut done = Vec::new();
     for &i in &mine {
         if let Some(r) = read(&args.out, i)? {

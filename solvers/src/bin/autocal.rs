@@ -54,8 +54,13 @@ struct SolveArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
-    /// Track every path a second time along an arc through complex `t` and keep the solutions
-    /// the first pass missed (twice the time; docs/homotopy.md §Second pass).
+    /// Height of the first pass's arc through complex `t` (`0`: the straight segment;
+    /// docs/homotopy.md §The arc first).
+    #[arg(long, default_value_t = solvers::homotopy::ARC_HEIGHT)]
+    arc_height: f64,
+    /// Track every path a second time along the other path (the segment after an arc, an arc
+    /// after the segment) and keep the solutions the first pass missed (twice the time;
+    /// docs/homotopy.md §Second pass).
     #[arg(long)]
     second_pass: bool,
     /// Worker threads (default: all cores).
@@ -178,6 +183,7 @@ fn solve_exact<S: System + Clone, const N: usize>(
     });
     let opts = SolveOptions {
         frame: Some(frame_of(tracks)?),
+        arc_height: a.arc_height,
         second_pass: a.second_pass,
         ..SolveOptions::default()
     };

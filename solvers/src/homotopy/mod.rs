@@ -69,7 +69,7 @@ pub use endgame::{
     SINGULAR_CONDITION, SINGULAR_CONDITION_AT_NODES, START_TOL,
 };
 pub use extended::{Cdd, Dd};
-pub use path::{ParameterPath, ARC_HEIGHT, DETOUR};
+pub use path::{passes, ParameterPath, ARC_HEIGHT, DETOUR};
 pub use projective::{Projective, ProjectiveError, DEGREE_SAMPLES, DEGREE_TOL};
 pub use series::{Ring, Series, SERIES_LEN};
 pub use tracker::{

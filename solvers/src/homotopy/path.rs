@@ -25,24 +25,30 @@ pub const DETOUR: f64 = 0.02;
 /// last.
 pub const WIDE_DETOUR: f64 = 0.1;
 
-/// Height of the arc through complex `t` of a solve's *second pass* ([`ParameterPath::arc`],
-/// `SolveOptions::second_pass`, docs/homotopy.md §Second pass): `|Im τ| ≤ ARC_HEIGHT/4`, three
-/// times the wide detour's. The second pass tracks every start solution again along this arc
-/// and keeps the endpoints no path of the first pass reached. Its homotopy class differs from
-/// the segment's by every singularity of the strip in between, so a solution that the segment
-/// leads to only through a near-singularity (as on two of 474 consistent fguv0 instances) is
-/// reached from another start solution; measured there at heights `±0.3`, both sides found
-/// the missed solution.
+/// Height of the arc through complex `t` that a solve's *first pass* takes by default
+/// ([`ParameterPath::arc`], `SolveOptions::arc_height`, docs/homotopy.md §The arc first):
+/// `|Im τ| ≤ ARC_HEIGHT/4`, three times the wide detour's. On noiseless and noisy SM §11.4
+/// fguv0 scenes it takes 18–23 % fewer steps than the straight segment (whose real target
+/// behaves like a near-singular endpoint), at 0.2–0.5 % fewer distinct solutions; heights 0.15
+/// to 1 measured alike, and `−0.3` (below the segment) took 12 % more steps than `+0.3`. The
+/// *second pass* ([`passes`]) takes the other of the two paths, whose homotopy class differs
+/// by every singularity of the strip in between, so a solution that one path leads to only
+/// through a near-singularity is reached along the other: on consistent fguv0 instances and
+/// degenerate scenes both sides of the segment found what it missed.
 pub const ARC_HEIGHT: f64 = 0.3;
 
-/// A (possibly bent) segment from `p₀` to `p₁` in parameter space.
+/// A (possibly bent) segment from `p₀` to `p₁` in parameter space:
+/// `p(t) = p₀ + τ(t)·(p₁ − p₀) + t(1 − t)·b` with `τ(t) = t + i·h·t(1 − t)` (the arc of height
+/// `h` through the complex `t`-line; `h = 0` is the straight segment) and an optional bend `b`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterPath {
     /// Start parameters `p₀` (the start solutions solve `F(x; p₀) = 0`).
     pub start: Vec<C64>,
     /// Target parameters `p₁`.
     pub target: Vec<C64>,
-    /// Bend `b` (same length), or `None` for the straight segment.
+    /// Height `h` of the arc through complex `t` ([`ParameterPath::arc`]); `0` off it.
+    pub arc: f64,
+    /// Bend `b` (same length), or `None`.
     pub bend: Option<Vec<C64>>,
 }
 
@@ -52,6 +58,7 @@ impl ParameterPath {
         ParameterPath {
             start,
             target,
+            arc: 0.0,
             bend: None,
         }
     }
@@ -61,90 +68,125 @@ impl ParameterPath {
         ParameterPath {
             start,
             target,
+            arc: 0.0,
             bend: Some(bend),
         }
     }
 
     /// The straight segment taken through complex `t`: `p(t) = p₀ + τ(t)·(p₁ − p₀)` with
-    /// `τ(t) = t + i·σ·H·t(1 − t)`, i.e. the bend `i·σ·H·(p₁ − p₀)`, where `σ = signum(side)`
-    /// and the height `H` is [`DETOUR`] for `side = ±1` and [`WIDE_DETOUR`] for `±2`; `None`
-    /// for a bent path or another `side`. Side `σ` passes every singularity of the complex
-    /// `t`-line (a branch point where two paths meet, a pole where one diverges) within `H/4`
-    /// of the real segment on that side, so one of the two sides keeps the straight segment's
-    /// homotopy class (docs/homotopy.md §Re-runs).
+    /// `τ(t) = t + i·σ·H·t(1 − t)`, the arc of height `σ·H` ([`ParameterPath::arc`]), where
+    /// `σ = signum(side)` and `H` is [`DETOUR`] for `side = ±1` and [`WIDE_DETOUR`] for `±2`;
+    /// `None` for an arc, a bent path or another `side`. Side `σ` passes every singularity of
+    /// the complex `t`-line (a branch point where two paths meet, a pole where one diverges)
+    /// within `H/4` of the real segment on that side, so one of the two sides keeps the
+    /// straight segment's homotopy class (docs/homotopy.md §Re-runs). An arc's failures are
+    /// better re-run along random bends: detours around the arc of [`ARC_HEIGHT`] took 41 %
+    /// more steps on 400 paths of a noiseless fguv0 scene, for the same distinct solutions
+    /// (docs/homotopy.md §The arc first).
     pub fn detour(&self, side: i8) -> Option<Self> {
         let height = match side.abs() {
             1 => DETOUR,
             2 => WIDE_DETOUR,
             _ => return None,
         };
-        if self.bend.is_some() {
+        if self.bend.is_some() || self.arc != 0.0 {
             return None;
         }
         Some(self.arc(f64::from(side.signum()) * height))
     }
 
     /// The straight segment `p₀ → p₁` between this path's ends, taken along the arc `τ(t) = t
-    /// + i·h·t(1 − t)` of the complex `t`-line (the bend `i·h·(p₁ − p₀)`; `h > 0` passes above
-    /// the real segment, `h < 0` below, `|Im τ| ≤ |h|/4`).
+    /// + i·h·t(1 − t)` of the complex `t`-line (`h > 0` passes above the real segment, `h < 0`
+    /// below, `|Im τ| ≤ |h|/4`; the bend `i·h·(p₁ − p₀)`, unbent otherwise).
     pub fn arc(&self, height: f64) -> Self {
-        let lift = C64::new(0.0, height);
-        let bend = self
-            .start
-            .iter()
-            .zip(&self.target)
-            .map(|(&a, &b)| (b - a) * lift)
-            .collect();
-        ParameterPath::bent(self.start.clone(), self.target.clone(), bend)
+        ParameterPath {
+            arc: height,
+            ..ParameterPath::segment(self.start.clone(), self.target.clone())
+        }
     }
 
-    /// The reversed path (from `p₁` to `p₀`, same curve).
+    /// The reversed path (from `p₁` to `p₀`, same curve: `τ` seen from `p₁` is the arc of
+    /// height `−h`).
     pub fn reversed(&self) -> Self {
         ParameterPath {
             start: self.target.clone(),
             target: self.start.clone(),
+            arc: -self.arc,
             bend: self.bend.clone(),
         }
     }
 }
 
-/// `p(t)` into `out`, with the bend `bend` (the path's own or a re-run's).
-pub(crate) fn point(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [C64]) {
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = point_at(path, bend, t, i);
+/// The parameter paths of a solve's passes from `p₀` to `p₁` (docs/homotopy.md §Second pass):
+/// first the arc of height `arc` through complex `t` ([`ParameterPath::arc`]; `0` is the
+/// straight segment itself, with its detours), then, with `second_pass`, the other of the two:
+/// the straight segment after an arc, the arc of height [`ARC_HEIGHT`] after the segment.
+pub fn passes(
+    start: Vec<C64>,
+    target: Vec<C64>,
+    arc: f64,
+    second_pass: bool,
+) -> Vec<ParameterPath> {
+    let segment = ParameterPath::segment(start, target);
+    let first = segment.arc(arc);
+    let second = if arc == 0.0 {
+        segment.arc(ARC_HEIGHT)
+    } else {
+        segment
+    };
+    if second_pass {
+        vec![first, second]
+    } else {
+        vec![first]
     }
 }
 
-/// `dp/dt` into `out`: `p₁ − p₀ + (1 − 2t)·b`.
-pub(crate) fn velocity(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [C64]) {
+/// `p(t)` into `out`.
+pub(crate) fn point(path: &ParameterPath, t: f64, out: &mut [C64]) {
     for (i, o) in out.iter_mut().enumerate() {
-        *o = velocity_at(path, bend, t, i);
+        *o = point_at(path, t, i);
     }
 }
 
-/// The Taylor series of `s ↦ p(t + s)` into `out`: `p(t) + p'(t)·s − b·s²` (exact: the path is
+/// `dp/dt` into `out`: `p₁ − p₀ + (1 − 2t)·b̂`.
+pub(crate) fn velocity(path: &ParameterPath, t: f64, out: &mut [C64]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = velocity_at(path, t, i);
+    }
+}
+
+/// The Taylor series of `s ↦ p(t + s)` into `out`: `p(t) + p'(t)·s − b̂·s²` (exact: the path is
 /// quadratic in `t`).
-pub(crate) fn series(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [Series]) {
+pub(crate) fn series(path: &ParameterPath, t: f64, out: &mut [Series]) {
     let zero = C64::new(0.0, 0.0);
     for (i, o) in out.iter_mut().enumerate() {
-        let curvature = bend.map_or(zero, |b| -b[i]);
         *o = Series([
-            point_at(path, bend, t, i),
-            velocity_at(path, bend, t, i),
-            curvature,
+            point_at(path, t, i),
+            velocity_at(path, t, i),
+            total_bend(path, i).map_or(zero, |b| -b),
             zero,
         ]);
     }
 }
 
-/// Component `i` of `p(t) = (1 − t)·p₀ + t·p₁ + t(1 − t)·b`.
-fn point_at(path: &ParameterPath, bend: Option<&[C64]>, t: f64, i: usize) -> C64 {
-    let p = path.start[i] * (1.0 - t) + path.target[i] * t;
-    bend.map_or(p, |b| p + b[i] * (t * (1.0 - t)))
+/// Component `i` of the total bend `b̂ = i·h·(p₁ − p₀) + b` of `p(t) = (1 − t)·p₀ + t·p₁ +
+/// t(1 − t)·b̂`; `None` for the straight segment, whose `p(t)` has no such term at all.
+fn total_bend(path: &ParameterPath, i: usize) -> Option<C64> {
+    let arc = (path.arc != 0.0).then(|| (path.target[i] - path.start[i]) * C64::new(0.0, path.arc));
+    match (arc, &path.bend) {
+        (Some(a), Some(b)) => Some(a + b[i]),
+        (a, b) => a.or(b.as_ref().map(|b| b[i])),
+    }
 }
 
-/// Component `i` of `dp/dt = p₁ − p₀ + (1 − 2t)·b`.
-fn velocity_at(path: &ParameterPath, bend: Option<&[C64]>, t: f64, i: usize) -> C64 {
+/// Component `i` of `p(t) = (1 − t)·p₀ + t·p₁ + t(1 − t)·b̂`.
+fn point_at(path: &ParameterPath, t: f64, i: usize) -> C64 {
+    let p = path.start[i] * (1.0 - t) + path.target[i] * t;
+    total_bend(path, i).map_or(p, |b| p + b * (t * (1.0 - t)))
+}
+
+/// Component `i` of `dp/dt = p₁ − p₀ + (1 − 2t)·b̂`.
+fn velocity_at(path: &ParameterPath, t: f64, i: usize) -> C64 {
     let v = path.target[i] - path.start[i];
-    bend.map_or(v, |b| v + b[i] * (1.0 - 2.0 * t))
+    total_bend(path, i).map_or(v, |b| v + b * (1.0 - 2.0 * t))
 }

@@ -23,17 +23,16 @@ use super::path::{point, series, velocity, ParameterPath};
 use super::workspace::Workspace;
 use super::{Series, System, C64};
 
-/// The homotopy of one tracking attempt: the system, the parameter path and the bend in use.
+/// The homotopy of one tracking attempt: the system and the parameter path in use.
 pub(crate) struct Homotopy<'a, S: ?Sized> {
     pub sys: &'a S,
     pub path: &'a ParameterPath,
-    pub bend: Option<&'a [C64]>,
 }
 
 impl<S: System + ?Sized> Homotopy<'_, S> {
     /// `p(t)` into `out`.
     pub fn params(&self, t: f64, out: &mut [C64]) {
-        point(self.path, self.bend, t, out);
+        point(self.path, t, out);
     }
 
     /// `F(x; p)` into `f` and `∂F/∂x` into `jac`, the residual in double-double when
@@ -66,7 +65,7 @@ fn tangent<S: System + ?Sized>(
     hom.params(t, p);
     hom.sys.evaluate(x, p, f, jac);
     lu.factor(jac)?;
-    velocity(hom.path, hom.bend, t, dp);
+    velocity(hom.path, t, dp);
     hom.sys.evaluate_dp(x, p, dp, out);
     lu.solve(jac, out);
     for v in out.iter_mut() {
@@ -147,7 +146,7 @@ pub(crate) fn taylor<S: System + ?Sized>(
     } = ws;
     let [x1, x2, x3, _] = k;
     tangent(hom, t, x, (jac, lu, f, p, dp), x1)?;
-    series(hom.path, hom.bend, t, pser);
+    series(hom.path, t, pser);
     let zero = C64::new(0.0, 0.0);
     for ((s, &x0), &v) in xser.iter_mut().zip(x.iter()).zip(x1.iter()) {
         *s = Series([x0, v, zero, zero]);

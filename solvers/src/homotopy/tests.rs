@@ -149,7 +149,6 @@ fn taylor_coefficients_match_the_binomial_series() {
     let hom = Homotopy {
         sys: &Quadratic,
         path: &path,
-        bend: None,
     };
     taylor(&hom, &mut ws, t).unwrap();
     let mut binom = 1.0;
@@ -648,4 +647,70 @@ fn the_depth_equations_eliminate_later_views_first_and_the_intrinsics_last() {
         "{order:?}"
     );
     assert!(order[14..].iter().all(|&c| c < 4), "{order:?}");
+}
+
+/// [`passes`]: the first pass follows the arc `τ(t) = t + i·h·t(1 − t)` of the complex
+/// `t`-line through `p₀` and `p₁`, the second the straight segment (for `h = 0` the other way
+/// round, with the arc of height `ARC_HEIGHT`); every pass joins `p₀` to `p₁` exactly; the
+/// velocity and the `s²` coefficient of the parameter series are the central differences of
+/// `p(t)` (exact for a path quadratic in `t`); a reversed arc is the same curve; only the
+/// segment has detours.
+#[test]
+fn the_passes_are_the_arc_and_the_segment_between_the_same_ends() {
+    use super::path::{point, series, velocity};
+    let (p0, p1) = (
+        vec![c(0.3, -1.2), c(2.0, 0.5)],
+        vec![c(1.0, 0.0), c(-3.0, 0.0)],
+    );
+    let at = |path: &ParameterPath, t: f64| {
+        let mut out = vec![C64::default(); 2];
+        point(path, t, &mut out);
+        out
+    };
+    let on_arc = |h: f64, t: f64| -> Vec<C64> {
+        let tau = c(t, h * t * (1.0 - t));
+        p0.iter()
+            .zip(&p1)
+            .map(|(&a, &b)| a + tau * (b - a))
+            .collect()
+    };
+    let h = 0.3;
+    let two = passes(p0.clone(), p1.clone(), h, true);
+    assert_eq!(two.len(), 2);
+    assert_eq!(passes(p0.clone(), p1.clone(), h, false), two[..1]);
+    let reversed = passes(p0.clone(), p1.clone(), 0.0, true);
+    assert_eq!(reversed[0], ParameterPath::segment(p0.clone(), p1.clone()));
+    assert_eq!((reversed[1].arc, two[1].arc), (ARC_HEIGHT, 0.0));
+    for t in [0.1, 0.5, 0.77] {
+        assert!(close(&at(&two[0], t), &on_arc(h, t), 1e-14), "arc at {t}");
+        assert!(
+            close(&at(&two[1], t), &on_arc(0.0, t), 1e-14),
+            "segment at {t}"
+        );
+        assert!(close(
+            &at(&two[0].reversed(), 1.0 - t),
+            &at(&two[0], t),
+            1e-14
+        ));
+        let d = 1e-3;
+        let (lo, mid, hi) = (at(&two[0], t - d), at(&two[0], t), at(&two[0], t + d));
+        let mut v = vec![C64::default(); 2];
+        velocity(&two[0], t, &mut v);
+        let mut s = vec![Series::default(); 2];
+        series(&two[0], t, &mut s);
+        for i in 0..2 {
+            assert!(
+                (v[i] - (hi[i] - lo[i]) / (2.0 * d)).norm() < 1e-9,
+                "velocity"
+            );
+            assert_eq!(s[i].0[1], v[i]);
+            let second = (hi[i] - mid[i] * 2.0 + lo[i]) / (d * d) * 0.5;
+            assert!((s[i].0[2] - second).norm() < 1e-6, "{:?} {second}", s[i]);
+        }
+    }
+    for path in two.iter().chain(&reversed) {
+        assert_eq!((at(path, 0.0), at(path, 1.0)), (p0.clone(), p1.clone()));
+    }
+    assert_eq!(two[1].detour(1), Some(two[1].arc(DETOUR)));
+    assert_eq!(two[0].detour(1), None);
 }

@@ -728,7 +728,7 @@ fn track_affine<S: System + ?Sized>(
     let mut counters = Counters::default();
     let mut run = Rerun {
         opts: opts.clone(),
-        bend: path.bend.clone(),
+        path: None,
         side: 0,
     };
     let mut attempts = 0;
@@ -745,8 +745,7 @@ fn track_affine<S: System + ?Sized>(
         attempts += 1;
         let hom = Homotopy {
             sys: system,
-            path,
-            bend: run.bend.as_deref(),
+            path: run.path.as_ref().unwrap_or(path),
         };
         let (status, t) = attempt(
             &hom,
@@ -766,10 +765,11 @@ fn track_affine<S: System + ?Sized>(
     }
 }
 
-/// The settings of an attempt: its tracker options, its bend and the side of its detour.
+/// The settings of an attempt: its tracker options, its parameter path (`None`: the path
+/// itself) and the side of its detour.
 struct Rerun {
     opts: TrackerOptions,
-    bend: Option<Vec<C64>>,
+    path: Option<ParameterPath>,
     side: i8,
 }
 
@@ -784,15 +784,21 @@ impl Rerun {
         attempts: usize,
     ) {
         self.opts = endgame::careful(&self.opts);
-        if opts.detour && path.bend.is_none() && attempts <= 2 {
-            self.side = if attempts == 1 { 1 } else { -1 };
-            self.bend = path.detour(self.side).and_then(|d| d.bend);
+        let side = if attempts == 1 { 1 } else { -1 };
+        if let Some(detour) = path.detour(side).filter(|_| opts.detour && attempts <= 2) {
+            self.side = side;
+            self.path = Some(detour);
         } else if opts.rerun_bend {
             self.side = 0;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
                 opts.seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ attempts as u64,
             );
-            self.bend = Some(random_bend(path, &mut rng));
+            let bend = random_bend(path, &mut rng);
+            self.path = Some(ParameterPath::bent(
+                path.start.clone(),
+                path.target.clone(),
+                bend,
+            ));
         }
     }
 }
@@ -838,7 +844,8 @@ fn within(a: &[C64], b: &[C64], tol: f64) -> bool {
 }
 
 /// Where two paths along the straight segment `path` ended on one solution and one of them had
-/// been re-run through complex `t` ([`TrackerOptions::detour`]), re-tracks that one (carefully,
+/// been re-run through complex `t` ([`TrackerOptions::detour`]; nothing to do on other paths,
+/// which have no detours), re-tracks that one (carefully,
 /// once) along the detour of the other side, and keeps the new endpoint if it is a solution no
 /// other path reached. The side that keeps the segment's homotopy class gives the solution the
 /// straight segment leads to, so a detour on the wrong side costs one path, not a solution
