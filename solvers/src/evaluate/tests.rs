@@ -428,13 +428,16 @@ fn a_run_directory_refuses_other_options_and_names_a_corrupt_unit() {
 }
 
 /// The four noiseless degenerate scenes of the committed 1000-scene run (seed 0,
-/// docs/evaluation.md) whose true K one pass does not find — 542 (the wrong candidate), 562,
-/// 670, 917 (failed) — give it with the second pass (`SolveOptions::second_pass`,
-/// docs/homotopy.md §Second pass). Every other scene keeps its truth, since the first pass is
-/// unchanged.
+/// docs/evaluation.md, made with the paths along the straight segment) whose true K that run
+/// did not find — 542 (the wrong candidate), 562, 670, 917 (failed) — give it with the default
+/// solve, whose one pass follows the arc through complex `t` (`SolveOptions::arc_height`,
+/// docs/homotopy.md §The arc first). About two minutes of one core.
 #[test]
-#[ignore = "long: four full fguv0 solves of two passes, about 7 min of one core"]
-fn the_second_pass_finds_the_true_k_of_the_four_degenerate_scenes_one_pass_misses() {
+#[cfg_attr(
+    not(start_data_fguv0),
+    ignore = "start-data/fguv0.ron absent at build time: run `cargo xtask generate --solver fguv0`"
+)]
+fn the_arc_finds_the_true_k_of_the_four_degenerate_scenes_the_segment_misses() {
     use crate::online::SolveOptions;
     use nalgebra::Point2;
     let solver = crate::fguv0::solver().unwrap();
@@ -442,10 +445,8 @@ fn the_second_pass_finds_the_true_k_of_the_four_degenerate_scenes_one_pass_misse
         layout: Layout::KruppaDegenerate,
         ..SceneConfig::paper("fguv0").unwrap()
     };
-    let opts = SolveOptions {
-        second_pass: true,
-        ..SolveOptions::default()
-    };
+    let opts = SolveOptions::default();
+    assert!(opts.arc_height != 0.0 && !opts.second_pass);
     for j in [542, 562, 670, 917] {
         let sc = clean_scene(&cfg, 0, j).unwrap();
         let points = std::array::from_fn(|v| {
@@ -458,9 +459,8 @@ fn the_second_pass_finds_the_true_k_of_the_four_degenerate_scenes_one_pass_misse
             .map(|s| (s.k - sc.k).norm() / sc.k.norm())
             .fold(f64::INFINITY, f64::min);
         eprintln!(
-            "scene {j}: {} candidates, {} distinct solutions only the second pass reached, closest K {best:.1e}",
-            report.solutions.len(),
-            report.second_pass_found
+            "scene {j}: {} candidates, closest K {best:.1e}",
+            report.solutions.len()
         );
         assert!(best <= 1e-6, "scene {j}: closest K {best:e}");
     }
