@@ -141,52 +141,62 @@ pub fn passes(
     }
 }
 
-/// `p(t)` into `out`.
-pub(crate) fn point(path: &ParameterPath, t: f64, out: &mut [C64]) {
+/// The total bend `b̂ = i·h·(p₁ − p₀) + b` of `path`, so that `p(t) = (1 − t)·p₀ + t·p₁ +
+/// t(1 − t)·b̂`; `None` for the straight segment, whose `p(t)` has no such term at all. Computed
+/// once per tracking attempt ([`super::predictor::Homotopy::new`]), not at every evaluation.
+pub(crate) fn total_bend(path: &ParameterPath) -> Option<Vec<C64>> {
+    if path.arc == 0.0 {
+        return path.bend.clone();
+    }
+    let lift = C64::new(0.0, path.arc);
+    let arc = path
+        .start
+        .iter()
+        .zip(&path.target)
+        .map(|(&a, &b)| (b - a) * lift);
+    Some(match &path.bend {
+        Some(b) => arc.zip(b).map(|(a, &b)| a + b).collect(),
+        None => arc.collect(),
+    })
+}
+
+/// `p(t)` into `out`, with the total bend `bend` ([`total_bend`]).
+pub(crate) fn point(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [C64]) {
     for (i, o) in out.iter_mut().enumerate() {
-        *o = point_at(path, t, i);
+        *o = point_at(path, bend, t, i);
     }
 }
 
 /// `dp/dt` into `out`: `p₁ − p₀ + (1 − 2t)·b̂`.
-pub(crate) fn velocity(path: &ParameterPath, t: f64, out: &mut [C64]) {
+pub(crate) fn velocity(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [C64]) {
     for (i, o) in out.iter_mut().enumerate() {
-        *o = velocity_at(path, t, i);
+        *o = velocity_at(path, bend, t, i);
     }
 }
 
 /// The Taylor series of `s ↦ p(t + s)` into `out`: `p(t) + p'(t)·s − b̂·s²` (exact: the path is
 /// quadratic in `t`).
-pub(crate) fn series(path: &ParameterPath, t: f64, out: &mut [Series]) {
+pub(crate) fn series(path: &ParameterPath, bend: Option<&[C64]>, t: f64, out: &mut [Series]) {
     let zero = C64::new(0.0, 0.0);
     for (i, o) in out.iter_mut().enumerate() {
+        let curvature = bend.map_or(zero, |b| -b[i]);
         *o = Series([
-            point_at(path, t, i),
-            velocity_at(path, t, i),
-            total_bend(path, i).map_or(zero, |b| -b),
+            point_at(path, bend, t, i),
+            velocity_at(path, bend, t, i),
+            curvature,
             zero,
         ]);
     }
 }
 
-/// Component `i` of the total bend `b̂ = i·h·(p₁ − p₀) + b` of `p(t) = (1 − t)·p₀ + t·p₁ +
-/// t(1 − t)·b̂`; `None` for the straight segment, whose `p(t)` has no such term at all.
-fn total_bend(path: &ParameterPath, i: usize) -> Option<C64> {
-    let arc = (path.arc != 0.0).then(|| (path.target[i] - path.start[i]) * C64::new(0.0, path.arc));
-    match (arc, &path.bend) {
-        (Some(a), Some(b)) => Some(a + b[i]),
-        (a, b) => a.or(b.as_ref().map(|b| b[i])),
-    }
-}
-
 /// Component `i` of `p(t) = (1 − t)·p₀ + t·p₁ + t(1 − t)·b̂`.
-fn point_at(path: &ParameterPath, t: f64, i: usize) -> C64 {
+fn point_at(path: &ParameterPath, bend: Option<&[C64]>, t: f64, i: usize) -> C64 {
     let p = path.start[i] * (1.0 - t) + path.target[i] * t;
-    total_bend(path, i).map_or(p, |b| p + b * (t * (1.0 - t)))
+    bend.map_or(p, |b| p + b[i] * (t * (1.0 - t)))
 }
 
 /// Component `i` of `dp/dt = p₁ − p₀ + (1 − 2t)·b̂`.
-fn velocity_at(path: &ParameterPath, t: f64, i: usize) -> C64 {
+fn velocity_at(path: &ParameterPath, bend: Option<&[C64]>, t: f64, i: usize) -> C64 {
     let v = path.target[i] - path.start[i];
-    total_bend(path, i).map_or(v, |b| v + b * (1.0 - 2.0 * t))
+    bend.map_or(v, |b| v + b[i] * (1.0 - 2.0 * t))
 }

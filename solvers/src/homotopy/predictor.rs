@@ -19,20 +19,30 @@
 //! `h` so that it stays near a target.
 
 use super::linear::{Lu, ZeroPivot};
-use super::path::{point, series, velocity, ParameterPath};
+use super::path::{point, series, total_bend, velocity, ParameterPath};
 use super::workspace::Workspace;
 use super::{Series, System, C64};
 
-/// The homotopy of one tracking attempt: the system and the parameter path in use.
+/// The homotopy of one tracking attempt: the system, the parameter path in use and its total
+/// bend ([`total_bend`]).
 pub(crate) struct Homotopy<'a, S: ?Sized> {
     pub sys: &'a S,
     pub path: &'a ParameterPath,
+    bend: Option<Vec<C64>>,
 }
 
-impl<S: System + ?Sized> Homotopy<'_, S> {
+impl<'a, S: System + ?Sized> Homotopy<'a, S> {
+    pub fn new(sys: &'a S, path: &'a ParameterPath) -> Self {
+        Homotopy {
+            sys,
+            path,
+            bend: total_bend(path),
+        }
+    }
+
     /// `p(t)` into `out`.
     pub fn params(&self, t: f64, out: &mut [C64]) {
-        point(self.path, t, out);
+        point(self.path, self.bend.as_deref(), t, out);
     }
 
     /// `F(x; p)` into `f` and `∂F/∂x` into `jac`, the residual in double-double when
@@ -65,7 +75,7 @@ fn tangent<S: System + ?Sized>(
     hom.params(t, p);
     hom.sys.evaluate(x, p, f, jac);
     lu.factor(jac)?;
-    velocity(hom.path, t, dp);
+    velocity(hom.path, hom.bend.as_deref(), t, dp);
     hom.sys.evaluate_dp(x, p, dp, out);
     lu.solve(jac, out);
     for v in out.iter_mut() {
@@ -146,7 +156,7 @@ pub(crate) fn taylor<S: System + ?Sized>(
     } = ws;
     let [x1, x2, x3, _] = k;
     tangent(hom, t, x, (jac, lu, f, p, dp), x1)?;
-    series(hom.path, t, pser);
+    series(hom.path, hom.bend.as_deref(), t, pser);
     let zero = C64::new(0.0, 0.0);
     for ((s, &x0), &v) in xser.iter_mut().zip(x.iter()).zip(x1.iter()) {
         *s = Series([x0, v, zero, zero]);

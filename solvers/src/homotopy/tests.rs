@@ -146,10 +146,7 @@ fn taylor_coefficients_match_the_binomial_series() {
     let root = p0.sqrt();
     let mut ws = Workspace::new(&Quadratic);
     ws.x[0] = (root - 1.0) / 2.0;
-    let hom = Homotopy {
-        sys: &Quadratic,
-        path: &path,
-    };
+    let hom = Homotopy::new(&Quadratic, &path);
     taylor(&hom, &mut ws, t).unwrap();
     let mut binom = 1.0;
     for k in 1..=3 {
@@ -657,14 +654,14 @@ fn the_depth_equations_eliminate_later_views_first_and_the_intrinsics_last() {
 /// segment has detours.
 #[test]
 fn the_passes_are_the_arc_and_the_segment_between_the_same_ends() {
-    use super::path::{point, series, velocity};
+    use super::path::{point, series, total_bend, velocity};
     let (p0, p1) = (
         vec![c(0.3, -1.2), c(2.0, 0.5)],
         vec![c(1.0, 0.0), c(-3.0, 0.0)],
     );
     let at = |path: &ParameterPath, t: f64| {
         let mut out = vec![C64::default(); 2];
-        point(path, t, &mut out);
+        point(path, total_bend(path).as_deref(), t, &mut out);
         out
     };
     let on_arc = |h: f64, t: f64| -> Vec<C64> {
@@ -695,9 +692,10 @@ fn the_passes_are_the_arc_and_the_segment_between_the_same_ends() {
         let d = 1e-3;
         let (lo, mid, hi) = (at(&two[0], t - d), at(&two[0], t), at(&two[0], t + d));
         let mut v = vec![C64::default(); 2];
-        velocity(&two[0], t, &mut v);
+        let bend = total_bend(&two[0]);
+        velocity(&two[0], bend.as_deref(), t, &mut v);
         let mut s = vec![Series::default(); 2];
-        series(&two[0], t, &mut s);
+        series(&two[0], bend.as_deref(), t, &mut s);
         for i in 0..2 {
             assert!(
                 (v[i] - (hi[i] - lo[i]) / (2.0 * d)).norm() < 1e-9,

@@ -743,10 +743,7 @@ fn track_affine<S: System + ?Sized>(
     let extendable = system.evaluate_value_extended(start, &path.start, &mut ws.f);
     loop {
         attempts += 1;
-        let hom = Homotopy {
-            sys: system,
-            path: run.path.as_ref().unwrap_or(path),
-        };
+        let hom = Homotopy::new(system, run.path.as_ref().unwrap_or(path));
         let (status, t) = attempt(
             &hom,
             ws,
