@@ -8,10 +8,10 @@
 //! 1. conditions the pixels (`camera::Normalisation`: image centre to 0, half the larger side to
 //!    1; the priors of these solvers know nothing else, so SM §7 has nothing to remove);
 //! 2. builds the real target parameters (view-major, the `x` then the `y` coordinates);
-//! 3. tracks every start solution from `p₀` to `p₁` along the arc of height
-//!    [`SolveOptions::arc_height`] through complex `t` (`homotopy::track_all`; `p₀` is a
-//!    generic complex point, so the path avoids the discriminant with probability one; with
-//!    [`SolveOptions::second_pass`], then once more along the straight segment);
+//! 3. tracks every start solution along the segment `p₀ → p₁` (`homotopy::track_all`; `p₀` is
+//!    a generic complex point, so the segment avoids the discriminant with probability one; or
+//!    along the arc of [`SolveOptions::arc_height`] through complex `t`; with
+//!    [`SolveOptions::second_pass`], then once more along the other of the two);
 //! 4. keeps the successful endpoints that are real ([`IMAG_TOL`]) with `w_f, w_g > 0` and all
 //!    depths positive (cheirality; `λ_11 = 1` fixes the sign of the homogeneous depths);
 //! 5. undoes the conditioning on `K` (`K = A⁻¹ K̃`; depths are unchanged) and recovers the poses
@@ -26,7 +26,7 @@ use crate::camera::{GeometryError, ImageFrame, Intrinsics, KnownIntrinsics, Norm
 use crate::cameras::{Candidate, Prior, Track};
 use crate::homotopy::{
     duplicates, passes, repair_detours, track_all_observed, track_with, HomotopyError,
-    ParameterPath, PathResult, PathStatus, System, TrackerOptions, Workspace, ARC_HEIGHT, C64,
+    ParameterPath, PathResult, PathStatus, System, TrackerOptions, Workspace, C64,
 };
 use crate::metrics::reprojection_error;
 use crate::pose::{poses, Pose};
@@ -176,13 +176,13 @@ pub struct SolveOptions {
     pub frame: Option<ImageFrame>,
     pub tracker: TrackerOptions,
     /// Height `h` of the arc `τ(t) = t + i·h·t(1 − t)` of the complex `t`-line that the first
-    /// pass takes from `p₀` to `p₁` ([`ParameterPath::arc`]); `0` takes the straight segment,
-    /// with detours around failures (the only path until session 23). Default
-    /// [`ARC_HEIGHT`]: on SM §11.4 fguv0 scenes a fifth fewer steps than the segment
-    /// (docs/homotopy.md §The arc first).
+    /// pass takes from `p₀` to `p₁` ([`ParameterPath::arc`]); `0` (the default) takes the
+    /// straight segment, with detours around failures. [`ARC_HEIGHT`](crate::homotopy::ARC_HEIGHT) is a fifth faster on SM
+    /// §11.4 fguv0 scenes but missed the true solution more often: in 3 of 280 consistent
+    /// instances against 2 (docs/homotopy.md §The arc as the first pass).
     pub arc_height: f64,
     /// Track every start solution a second time, along the other of the two paths of
-    /// [`passes`] (the straight segment after an arc, the arc of height [`ARC_HEIGHT`] after
+    /// [`passes`] (the straight segment after an arc, the arc of height [`ARC_HEIGHT`](crate::homotopy::ARC_HEIGHT) after
     /// the segment), and keep the endpoints the first pass did not reach (docs/homotopy.md
     /// §Second pass). Twice the cost; for users who want every solution the start data can
     /// give rather than speed. Off by default.
@@ -193,12 +193,11 @@ impl Default for SolveOptions {
     /// Parallel, the points' own frame, and the default tracker with re-runs along other
     /// paths: a solve needs the set of solutions at the target, not which start reached which,
     /// so a failed path may be re-run along another parameter path, whose endpoint is a
-    /// solution, and duplicates are dropped. The first pass follows the arc of height
-    /// [`ARC_HEIGHT`], whose re-runs take random bends; on the straight segment (`arc_height =
-    /// 0`, or the second pass after an arc) they go through complex `t` on either side of it
-    /// (`TrackerOptions::detour`, then `repair_detours`): measured on fguv0 at a random real
-    /// target, 2273 distinct solutions of 2306 instead of 2259 with random bends, whose
-    /// endpoints were mostly solutions other paths had reached (docs/homotopy.md §Re-runs).
+    /// solution, and duplicates are dropped. The re-runs go through complex `t` on either side
+    /// of the segment (`TrackerOptions::detour`, then `repair_detours`): measured on fguv0 at a
+    /// random real target, 2273 distinct solutions of 2306 instead of 2259 with random bends,
+    /// whose endpoints were mostly solutions other paths had reached (docs/homotopy.md
+    /// §Re-runs). An arc ([`Self::arc_height`]) has no detours; its re-runs take random bends.
     fn default() -> Self {
         SolveOptions {
             parallel: true,
@@ -208,7 +207,7 @@ impl Default for SolveOptions {
                 detour: true,
                 ..TrackerOptions::default()
             },
-            arc_height: ARC_HEIGHT,
+            arc_height: 0.0,
             second_pass: false,
         }
     }

@@ -31,9 +31,8 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     indices: Option<Vec<usize>>,
     /// Height of the first pass's arc through complex `t`, as `autocal solve --arc-height`
-    /// (`0`: the straight segment, the only path until session 23; docs/homotopy.md §The arc
-    /// first).
-    #[arg(long, default_value_t = solvers::homotopy::ARC_HEIGHT)]
+    /// (`0`, the default: the straight segment; docs/homotopy.md §The arc as the first pass).
+    #[arg(long, default_value_t = 0.0)]
     arc_height: f64,
     /// Track every start solution a second time, along the other path (the segment after an
     /// arc, an arc after the segment), as `autocal solve --second-pass` does (docs/homotopy.md

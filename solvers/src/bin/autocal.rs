@@ -54,9 +54,10 @@ struct SolveArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
-    /// Height of the first pass's arc through complex `t` (`0`: the straight segment;
-    /// docs/homotopy.md §The arc first).
-    #[arg(long, default_value_t = solvers::homotopy::ARC_HEIGHT)]
+    /// Height of the first pass's arc through complex `t` (`0`, the default: the straight
+    /// segment; `0.3` is about a fifth faster on SM scenes but misses the true solution more
+    /// often, docs/homotopy.md §The arc as the first pass).
+    #[arg(long, default_value_t = 0.0)]
     arc_height: f64,
     /// Track every path a second time along the other path (the segment after an arc, an arc
     /// after the segment) and keep the solutions the first pass missed (twice the time;

@@ -429,9 +429,9 @@ fn a_run_directory_refuses_other_options_and_names_a_corrupt_unit() {
 
 /// The four noiseless degenerate scenes of the committed 1000-scene run (seed 0,
 /// docs/evaluation.md, made with the paths along the straight segment) whose true K that run
-/// did not find — 542 (the wrong candidate), 562, 670, 917 (failed) — give it with the default
-/// solve, whose one pass follows the arc through complex `t` (`SolveOptions::arc_height`,
-/// docs/homotopy.md §The arc first). About two minutes of one core.
+/// did not find — 542 (the wrong candidate), 562, 670, 917 (failed) — give it with one pass
+/// along the arc through complex `t` (`SolveOptions::arc_height`, docs/homotopy.md §The arc as
+/// the first pass). About two minutes of one core.
 #[test]
 #[cfg_attr(
     not(start_data_fguv0),
@@ -445,8 +445,10 @@ fn the_arc_finds_the_true_k_of_the_four_degenerate_scenes_the_segment_misses() {
         layout: Layout::KruppaDegenerate,
         ..SceneConfig::paper("fguv0").unwrap()
     };
-    let opts = SolveOptions::default();
-    assert!(opts.arc_height != 0.0 && !opts.second_pass);
+    let opts = SolveOptions {
+        arc_height: crate::homotopy::ARC_HEIGHT,
+        ..SolveOptions::default()
+    };
     for j in [542, 562, 670, 917] {
         let sc = clean_scene(&cfg, 0, j).unwrap();
         let points = std::array::from_fn(|v| {

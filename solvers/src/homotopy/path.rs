@@ -25,13 +25,15 @@ pub const DETOUR: f64 = 0.02;
 /// last.
 pub const WIDE_DETOUR: f64 = 0.1;
 
-/// Height of the arc through complex `t` that a solve's *first pass* takes by default
-/// ([`ParameterPath::arc`], `SolveOptions::arc_height`, docs/homotopy.md §The arc first):
-/// `|Im τ| ≤ ARC_HEIGHT/4`, three times the wide detour's. On noiseless and noisy SM §11.4
-/// fguv0 scenes it takes 18–23 % fewer steps than the straight segment (whose real target
-/// behaves like a near-singular endpoint), at 0.2–0.5 % fewer distinct solutions; heights 0.15
-/// to 1 measured alike, and `−0.3` (below the segment) took 12 % more steps than `+0.3`. The
-/// *second pass* ([`passes`]) takes the other of the two paths, whose homotopy class differs
+/// Height of the arc through complex `t` of a solve's *second pass* after the straight segment,
+/// or of its first pass on request ([`ParameterPath::arc`], `SolveOptions::arc_height`,
+/// docs/homotopy.md §The arc as the first pass): `|Im τ| ≤ ARC_HEIGHT/4`, three times the wide
+/// detour's. As a first pass on noiseless and noisy SM §11.4 fguv0 scenes it takes 18–23 %
+/// fewer steps than the straight segment (whose real target behaves like a near-singular
+/// endpoint), at 0.2–0.5 % fewer distinct solutions, but it missed the true solution of 3 of
+/// 280 consistent instances where the segment missed 2; heights 0.15 to 1 measured alike, and
+/// `−0.3` (below the segment) took 12 % more steps than `+0.3`. The *second pass* ([`passes`])
+/// takes the other of the two paths, whose homotopy class differs
 /// by every singularity of the strip in between, so a solution that one path leads to only
 /// through a near-singularity is reached along the other: on consistent fguv0 instances and
 /// degenerate scenes both sides of the segment found what it missed.
@@ -82,7 +84,7 @@ impl ParameterPath {
     /// straight segment's homotopy class (docs/homotopy.md §Re-runs). An arc's failures are
     /// better re-run along random bends: detours around the arc of [`ARC_HEIGHT`] took 41 %
     /// more steps on 400 paths of a noiseless fguv0 scene, for the same distinct solutions
-    /// (docs/homotopy.md §The arc first).
+    /// (docs/homotopy.md §The arc as the first pass).
     pub fn detour(&self, side: i8) -> Option<Self> {
         let height = match side.abs() {
             1 => DETOUR,
