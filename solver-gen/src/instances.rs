@@ -12,7 +12,7 @@ use crate::monodromy::relative_distance;
 use crate::synthetic;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use solvers::homotopy::{duplicates, passes, repair_detours, track_all, HomotopyError};
+use solvers::homotopy::{duplicates, passes, track_all, track_passes, HomotopyError};
 use solvers::homotopy::{PathResult, PathStatus, System, TrackerOptions};
 use solvers::homotopy::{C64, DUPLICATE_TOL};
 use std::collections::BTreeMap;
@@ -70,7 +70,7 @@ pub struct InstanceOptions {
 
 impl InstanceOptions {
     /// What a user of the online solvers gets: their tracker options (re-runs through complex
-    /// `t`, [`repair_detours`]), their first pass and, if asked, their second pass.
+    /// `t`, [`repair_detours`](solvers::homotopy::repair_detours)), their first pass and, if asked, their second pass.
     pub fn online(second_pass: bool) -> Self {
         let solve = solvers::online::SolveOptions::default();
         InstanceOptions {
@@ -102,8 +102,9 @@ pub fn closest_to(results: &[PathResult], truth: &[f64]) -> f64 {
 
 /// Tracks every start solution of `starts` at `p0` to instance `index` of `seed` of `form`,
 /// evaluated by `system` (the formulation itself or its generated module), with `opts` (and,
-/// where they take detours, [`repair_detours`] after a pass along the segment, as the online
-/// solvers do): the passes of [`passes`] for `opts.arc_height` and `opts.second_pass`.
+/// where they take detours, `repair_detours` after a pass along the segment, as the online
+/// solvers do): the passes of [`passes`] for `opts.arc_height` and `opts.second_pass`, through
+/// [`track_passes`].
 pub fn run_instance(
     form: &Formulation,
     system: &dyn System,
@@ -117,17 +118,13 @@ pub fn run_instance(
     let pair = instance(form, seed, index);
     let p1: Vec<C64> = pair.p.iter().map(|&v| C64::new(v, 0.0)).collect();
     let tracker = &opts.tracker;
-    let (mut results, mut first_pass_closest) = (Vec::new(), None);
-    for path in passes(p0.to_vec(), p1, opts.arc_height, opts.second_pass) {
-        if !results.is_empty() {
-            first_pass_closest = Some(closest_to(&results, &pair.x));
-        }
-        let mut pass = track_all(system, starts, &path, tracker)?;
-        if tracker.detour {
-            repair_detours(system, starts, &path, tracker, &mut pass)?;
-        }
-        results.extend(pass);
-    }
+    let paths = passes(p0.to_vec(), p1, opts.arc_height, opts.second_pass);
+    let (results, first) = track_passes(system, starts, &paths, tracker, |path| {
+        track_all(system, starts, path, tracker)
+    })?;
+    let first_pass_closest = opts
+        .second_pass
+        .then(|| closest_to(&results[..first], &pair.x));
     let (mut statuses, mut steps_by_status) = (BTreeMap::new(), BTreeMap::new());
     for r in &results {
         let key = format!("{:?}", r.status);

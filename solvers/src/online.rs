@@ -25,8 +25,8 @@
 use crate::camera::{GeometryError, ImageFrame, Intrinsics, KnownIntrinsics, Normalisation};
 use crate::cameras::{Candidate, Prior, Track};
 use crate::homotopy::{
-    duplicates, passes, repair_detours, track_all_observed, track_with, HomotopyError,
-    ParameterPath, PathResult, PathStatus, System, TrackerOptions, Workspace, C64,
+    duplicates, passes, track_all_observed, track_passes, track_with, HomotopyError, ParameterPath,
+    PathResult, PathStatus, System, TrackerOptions, Workspace, C64,
 };
 use crate::metrics::reprojection_error;
 use crate::pose::{poses, Pose};
@@ -435,29 +435,19 @@ impl<S: System, const N: usize> Solver<S, N> {
         }
         let norm = conditioning(pixels, opts)?;
         let target = target(&norm, pixels);
-        let (mut ends, mut first) = (Vec::new(), 0);
         let paths = passes(
             self.start.parameters.clone(),
             target,
             opts.arc_height,
             opts.second_pass,
         );
-        for (k, path) in paths.iter().enumerate() {
-            let mut pass = self.track(path, opts, on_path)?;
-            if opts.tracker.detour {
-                repair_detours(
-                    &self.system,
-                    &self.start.solutions,
-                    path,
-                    &opts.tracker,
-                    &mut pass,
-                )?;
-            }
-            ends.extend(pass);
-            if k == 0 {
-                first = ends.len();
-            }
-        }
+        let (ends, first) = track_passes(
+            &self.system,
+            &self.start.solutions,
+            &paths,
+            &opts.tracker,
+            |path| self.track(path, opts, on_path),
+        )?;
         Ok(self.report(&ends, first, &norm, pixels))
     }
 

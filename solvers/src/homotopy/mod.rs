@@ -73,10 +73,10 @@ pub use path::{passes, ParameterPath, ARC_HEIGHT, DETOUR};
 pub use projective::{Projective, ProjectiveError, DEGREE_SAMPLES, DEGREE_TOL};
 pub use series::{Ring, Series, SERIES_LEN};
 pub use tracker::{
-    duplicates, repair_detours, track, track_all, track_all_observed, track_with, PathResult,
-    PathStatus, Precision, Predictor, TrackerOptions, CONTRACTION, CORRECTOR_TOL, DUPLICATE_TOL,
-    INITIAL_STEP, MAX_CORRECTOR_ITERS, MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS, MIN_STEP,
-    NEWTON_THETA, PREDICTOR_ERROR_TARGET, RETRIES, STALL_LEVEL,
+    duplicates, repair_detours, track, track_all, track_all_observed, track_passes, track_with,
+    PathResult, PathStatus, Precision, Predictor, TrackerOptions, CONTRACTION, CORRECTOR_TOL,
+    DUPLICATE_TOL, INITIAL_STEP, MAX_CORRECTOR_ITERS, MAX_PREDICTOR_ERROR, MAX_STEP, MAX_STEPS,
+    MIN_STEP, NEWTON_THETA, PREDICTOR_ERROR_TARGET, RETRIES, STALL_LEVEL,
 };
 pub use workspace::Workspace;
 

@@ -7,6 +7,7 @@
 //! codimension one, real codimension two) with probability one.
 
 use super::{Series, C64};
+use std::borrow::Cow;
 
 /// Height of a detour through complex `t` ([`ParameterPath::detour`]): `|Im τ| ≤ DETOUR/4`.
 /// Far above the distance of a singularity that stops a path (condition `1e12` and more, step
@@ -145,10 +146,11 @@ pub fn passes(
 
 /// The total bend `b̂ = i·h·(p₁ − p₀) + b` of `path`, so that `p(t) = (1 − t)·p₀ + t·p₁ +
 /// t(1 − t)·b̂`; `None` for the straight segment, whose `p(t)` has no such term at all. Computed
-/// once per tracking attempt ([`super::predictor::Homotopy::new`]), not at every evaluation.
-pub(crate) fn total_bend(path: &ParameterPath) -> Option<Vec<C64>> {
+/// once per tracking attempt ([`super::predictor::Homotopy::new`]), not at every evaluation;
+/// borrowed when the path has no arc.
+pub(crate) fn total_bend(path: &ParameterPath) -> Option<Cow<'_, [C64]>> {
     if path.arc == 0.0 {
-        return path.bend.clone();
+        return path.bend.as_deref().map(Cow::Borrowed);
     }
     let lift = C64::new(0.0, path.arc);
     let arc = path
@@ -156,10 +158,10 @@ pub(crate) fn total_bend(path: &ParameterPath) -> Option<Vec<C64>> {
         .iter()
         .zip(&path.target)
         .map(|(&a, &b)| (b - a) * lift);
-    Some(match &path.bend {
+    Some(Cow::Owned(match &path.bend {
         Some(b) => arc.zip(b).map(|(a, &b)| a + b).collect(),
         None => arc.collect(),
-    })
+    }))
 }
 
 /// `p(t)` into `out`, with the total bend `bend` ([`total_bend`]).

@@ -22,13 +22,14 @@ use super::linear::{Lu, ZeroPivot};
 use super::path::{point, series, total_bend, velocity, ParameterPath};
 use super::workspace::Workspace;
 use super::{Series, System, C64};
+use std::borrow::Cow;
 
 /// The homotopy of one tracking attempt: the system, the parameter path in use and its total
 /// bend ([`total_bend`]).
 pub(crate) struct Homotopy<'a, S: ?Sized> {
     pub sys: &'a S,
     pub path: &'a ParameterPath,
-    bend: Option<Vec<C64>>,
+    bend: Option<Cow<'a, [C64]>>,
 }
 
 impl<'a, S: System + ?Sized> Homotopy<'a, S> {

@@ -782,7 +782,8 @@ impl Rerun {
     ) {
         self.opts = endgame::careful(&self.opts);
         let side = if attempts == 1 { 1 } else { -1 };
-        if let Some(detour) = path.detour(side).filter(|_| opts.detour && attempts <= 2) {
+        let detour = (opts.detour && attempts <= 2).then(|| path.detour(side));
+        if let Some(detour) = detour.flatten() {
             self.side = side;
             self.path = Some(detour);
         } else if opts.rerun_bend {
@@ -887,6 +888,30 @@ pub fn repair_detours<S: System + ?Sized, V: AsRef<[C64]> + Sync>(
         repaired += 1;
     }
     Ok(repaired)
+}
+
+/// The passes of a solve along `paths` (`homotopy::passes`): each tracked by `track`, then,
+/// with [`TrackerOptions::detour`], repaired by [`repair_detours`] (a no-op on paths without
+/// detours). Returns the endpoints of all passes in order and how many the first pass gave.
+pub fn track_passes<S: System + ?Sized, V: AsRef<[C64]> + Sync>(
+    system: &S,
+    starts: &[V],
+    paths: &[ParameterPath],
+    opts: &TrackerOptions,
+    mut track: impl FnMut(&ParameterPath) -> Result<Vec<PathResult>, HomotopyError>,
+) -> Result<(Vec<PathResult>, usize), HomotopyError> {
+    let (mut ends, mut first) = (Vec::new(), 0);
+    for (k, path) in paths.iter().enumerate() {
+        let mut pass = track(path)?;
+        if opts.detour {
+            repair_detours(system, starts, path, opts, &mut pass)?;
+        }
+        ends.extend(pass);
+        if k == 0 {
+            first = ends.len();
+        }
+    }
+    Ok((ends, first))
 }
 
 /// A random complex bend of size [`endgame::BEND_SCALE`] relative to the path length.
