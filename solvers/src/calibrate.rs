@@ -8,7 +8,7 @@ use crate::cameras::Candidate;
 use crate::error::Error;
 use crate::io::Tracks;
 use crate::kruppa::solver::cameras_of_calibration;
-use crate::online::{minimal_solver, sample_size};
+use crate::online::{minimal_solver, sample_size, Passes};
 use crate::ransac::consensus::epipolar_consensus;
 use crate::ransac::{estimate, estimate_from, MinimalSolver, RansacOptions};
 use serde::{Deserialize, Serialize};
@@ -61,7 +61,7 @@ pub fn frame_of(tracks: &Tracks) -> Result<ImageFrame, Error> {
 /// conditioning every minimal sample by the frame of the whole data set ([`frame_of`]).
 pub fn calibrate(tracks: &Tracks, opts: &Options) -> Result<Calibration, Error> {
     tracks.require(sample_size(&opts.solver)?, &opts.solver)?;
-    let solver = minimal_solver(&opts.solver, Some(frame_of(tracks)?))?;
+    let solver = minimal_solver(&opts.solver, Some(frame_of(tracks)?), Passes::default())?;
     calibrate_with(tracks, solver.as_ref(), opts)
 }
 

@@ -60,6 +60,13 @@ pub const SCENE_POINTS: usize = 8;
 /// `σ = 2` px. The SM does not define failure; this is our choice (docs/evaluation.md).
 pub const FAILURE_DELTA_FG: f64 = 0.5;
 
+/// A returned candidate whose `K` is within this relative error of the true one (Frobenius
+/// norm, both scaled to `K₃₃ = 1`) *is* the true `K`: the threshold of the noiseless check of
+/// issue 4 ("every solver returns the true K with relative error ≤ 1e-6"). On the committed
+/// noiseless runs the closest candidates of the scenes that give the truth are at 1e-15–1e-11
+/// and the others at 1e-3 and above, so the count does not depend on the exact value.
+pub const TRUE_K_TOL: f64 = 1e-6;
+
 /// The default noise levels, `0, 0.25, …, 2` px.
 pub fn default_sigmas() -> Vec<f64> {
     (0..=8).map(|i| 0.25 * i as f64).collect()
@@ -147,6 +154,10 @@ pub struct Row {
     pub metrics: Option<Metrics>,
     /// Candidates returned by the solver (plausible or not).
     pub candidates: usize,
+    /// The relative error of the candidate closest to the true `K` ([`closest_k`]), whether
+    /// or not the choice picked it: `Some(∞)` without candidates, `None` in a row of a unit
+    /// file written before session 24, which did not record it.
+    pub closest_k: Option<f64>,
     /// Wall time of the solve (the only non-deterministic column).
     pub seconds: f64,
 }
@@ -273,16 +284,34 @@ pub(crate) fn choose(candidates: &[Candidate], scene: &Scene<SCENE_POINTS>) -> O
         .min_by(|a, b| a.re.total_cmp(&b.re))
 }
 
-/// Runs one solver on one noisy scene.
+/// `min ‖K̂ − K‖_F / ‖K‖_F` over the candidates' `K̂` (both scaled to `K₃₃ = 1`), `∞` for no
+/// candidate: whether the solver returned the true `K` at all ([`TRUE_K_TOL`]), which on a
+/// noiseless scene is the solver's correctness and independent of the choice among candidates.
+pub fn closest_k(candidates: &[Candidate], truth: &nalgebra::Matrix3<f64>) -> f64 {
+    let truth = truth / truth[(2, 2)];
+    candidates
+        .iter()
+        .map(|c| (c.k / c.k[(2, 2)] - truth).norm() / truth.norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Runs one solver on one noisy scene: the chosen candidate's errors, the number of
+/// candidates, [`closest_k`] and the solve's wall time.
 fn run_one(
     solver: &dyn MinimalSolver,
     scene: &Scene<SCENE_POINTS>,
-) -> (Option<Metrics>, usize, f64) {
+) -> (Option<Metrics>, usize, f64, f64) {
     let tracks = tracks(scene);
     let start = Instant::now();
     let candidates = solver.solve(&tracks[..solver.sample_size()]);
     let seconds = start.elapsed().as_secs_f64();
-    (choose(&candidates, scene), candidates.len(), seconds)
+    let closest = closest_k(&candidates, &scene.k);
+    (
+        choose(&candidates, scene),
+        candidates.len(),
+        closest,
+        seconds,
+    )
 }
 
 fn check(solvers: &[&dyn MinimalSolver], opts: &Options) -> Result<(), Error> {
@@ -328,7 +357,8 @@ fn unit_rows(
         .sigmas
         .iter()
         .map(|&sigma| {
-            let (metrics, candidates, seconds) = run_one(solver, &noisy(&clean, &z, sigma));
+            let (metrics, candidates, closest, seconds) =
+                run_one(solver, &noisy(&clean, &z, sigma));
             Row {
                 solver: solver.name().to_string(),
                 layout: opts.layout,
@@ -337,6 +367,7 @@ fn unit_rows(
                 failed: !matches!(metrics, Some(m) if m.delta_fg <= FAILURE_DELTA_FG),
                 metrics,
                 candidates,
+                closest_k: Some(closest),
                 seconds,
             }
         })
@@ -373,10 +404,15 @@ pub fn evaluate(solvers: &[&dyn MinimalSolver], opts: &Options) -> Result<Vec<Ro
 }
 
 /// The CSV header.
-pub const CSV_HEADER: &str = "solver,layout,sigma,scene,failed,delta_fg,delta_uv,delta_s,re,re_gt,eps_r,eps_c,candidates,seconds";
+pub const CSV_HEADER: &str = "solver,layout,sigma,scene,failed,delta_fg,delta_uv,delta_s,re,re_gt,eps_r,eps_c,candidates,seconds,closest_k";
+
+/// The header before session 24, without `closest_k`: such files (unit files of runs begun
+/// earlier, committed reports) still parse, their rows with `closest_k: None`.
+pub const CSV_HEADER_WITHOUT_CLOSEST_K: &str = "solver,layout,sigma,scene,failed,delta_fg,delta_uv,delta_s,re,re_gt,eps_r,eps_c,candidates,seconds";
 
 /// The rows as CSV (header first; metrics empty when there was no candidate, `NaN` when
-/// undefined; full `f64` round-trip precision).
+/// undefined, `closest_k` empty when not recorded and `inf` without candidates; full `f64`
+/// round-trip precision).
 pub fn csv(rows: &[Row]) -> String {
     let mut out = String::from(CSV_HEADER);
     out.push('\n');
@@ -396,7 +432,11 @@ pub fn csv(rows: &[Row]) -> String {
             }),
             None => out.push_str(",,,,,,,"),
         }
-        let _ = writeln!(out, ",{},{}", r.candidates, r.seconds);
+        let _ = write!(out, ",{},{},", r.candidates, r.seconds);
+        if let Some(c) = r.closest_k {
+            let _ = write!(out, "{c}");
+        }
+        out.push('\n');
     }
     out
 }
@@ -405,25 +445,31 @@ pub fn csv(rows: &[Row]) -> String {
 /// wrong and why.
 pub fn parse_csv(text: &str) -> Result<Vec<Row>, String> {
     let mut lines = text.lines();
-    if lines.next() != Some(CSV_HEADER) {
-        return Err(format!("the first line is not the header `{CSV_HEADER}`"));
-    }
+    let with_closest_k = match lines.next() {
+        Some(CSV_HEADER) => true,
+        Some(CSV_HEADER_WITHOUT_CLOSEST_K) => false,
+        _ => return Err(format!("the first line is not the header `{CSV_HEADER}`")),
+    };
     lines
         .enumerate()
-        .map(|(i, line)| parse_row(line).map_err(|e| format!("line {}: {e}", i + 2)))
+        .map(|(i, line)| {
+            parse_row(line, with_closest_k).map_err(|e| format!("line {}: {e}", i + 2))
+        })
         .collect()
 }
 
-fn parse_row(line: &str) -> Result<Row, String> {
-    let fields: Vec<&str> = line.split(',').collect();
+fn parse_row(line: &str, with_closest_k: bool) -> Result<Row, String> {
+    let mut fields: Vec<&str> = line.split(',').collect();
+    let expected = 14 + usize::from(with_closest_k);
+    if fields.len() != expected {
+        return Err(format!("{} fields, expected {expected}", fields.len()));
+    }
+    let closest = if with_closest_k { fields.pop() } else { None };
     let [solver, layout, sigma, scene, failed, metrics @ .., candidates, seconds] =
         fields.as_slice()
     else {
         return Err("too few fields".into());
     };
-    if metrics.len() != Metrics::NAMES.len() {
-        return Err(format!("{} fields, expected 14", fields.len()));
-    }
     let number = |name: &str, v: &str| -> Result<f64, String> {
         v.parse()
             .map_err(|_| format!("{name} `{v}` is not a number"))
@@ -463,6 +509,10 @@ fn parse_row(line: &str) -> Result<Row, String> {
             .parse()
             .map_err(|_| format!("candidates `{candidates}` is not a count"))?,
         seconds: number("seconds", seconds)?,
+        closest_k: match closest {
+            None | Some("") => None,
+            Some(v) => Some(number("closest_k", v)?),
+        },
     })
 }
 
@@ -553,6 +603,32 @@ pub fn summary(rows: &[Row]) -> String {
             let _ = write!(out, " {:.1} % |", 100.0 * failure_rate(rows, s, sigma));
         }
         out.push('\n');
+    }
+    if sigmas.contains(&0.0) {
+        out.push('\n');
+        out.push_str(&true_k_table(rows, &solvers));
+    }
+    out
+}
+
+/// The noiseless check of issue 4 per solver: in how many `σ = 0` scenes a candidate is the
+/// true `K` ([`TRUE_K_TOL`]), whichever the choice picked, and the worst [`closest_k`]; rows
+/// of older unit files, which did not record it, are counted apart.
+fn true_k_table(rows: &[Row], solvers: &[String]) -> String {
+    let mut out = format!(
+        "| σ = 0 | true K returned (closest candidate ≤ {TRUE_K_TOL:e}) | worst closest candidate | not recorded |\n|---|---:|---:|---:|\n"
+    );
+    for s in solvers {
+        let recorded: Vec<f64> = group(rows, s, 0.0).filter_map(|r| r.closest_k).collect();
+        let unrecorded = group(rows, s, 0.0).count() - recorded.len();
+        let found = recorded.iter().filter(|&&c| c <= TRUE_K_TOL).count();
+        // NaN when nothing is recorded: `f64::max` keeps the other operand of a NaN.
+        let worst = recorded.iter().copied().fold(f64::NAN, f64::max);
+        let _ = writeln!(
+            out,
+            "| {s} | {found} of {} | {worst:.1e} | {unrecorded} |",
+            recorded.len()
+        );
     }
     out
 }

@@ -213,6 +213,31 @@ impl Default for SolveOptions {
     }
 }
 
+/// The passes of a solve ([`SolveOptions::arc_height`], [`SolveOptions::second_pass`]) for a
+/// [`Solver`] used through [`MinimalSolver`], whose options are set once rather than per call:
+/// the solver variants of `registry` (`fguv0+second-pass`, `fguv0+arc`) that `cargo xtask
+/// evaluate` runs side by side with the default. The default is one pass along the segment.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Passes {
+    pub arc_height: f64,
+    pub second_pass: bool,
+}
+
+impl Passes {
+    /// The variant suffix of the solver name: `+arc` for a first pass along the arc of height
+    /// [`ARC_HEIGHT`](crate::homotopy::ARC_HEIGHT), `+arc=H` for another height, then
+    /// `+second-pass`; empty for the default.
+    pub fn suffix(&self) -> String {
+        let arc = match self.arc_height {
+            0.0 => String::new(),
+            h if h == crate::homotopy::ARC_HEIGHT => "+arc".to_string(),
+            h => format!("+arc={h}"),
+        };
+        let second = if self.second_pass { "+second-pass" } else { "" };
+        arc + second
+    }
+}
+
 /// Start parameters and solutions as the tracker wants them.
 pub(crate) struct Start {
     parameters: Vec<C64>,
@@ -295,6 +320,9 @@ pub struct Solver<S: System, const N: usize> {
     prior: Prior,
     start: Arc<Start>,
     frame: Option<ImageFrame>,
+    passes: Passes,
+    /// The name with the [`Passes::suffix`] of a variant, `None` for the default passes.
+    variant: Option<String>,
 }
 
 impl<S: System, const N: usize> Solver<S, N> {
@@ -311,6 +339,8 @@ impl<S: System, const N: usize> Solver<S, N> {
             prior,
             start,
             frame: None,
+            passes: Passes::default(),
+            variant: None,
         }
     }
 
@@ -371,6 +401,8 @@ impl<S: System, const N: usize> Solver<S, N> {
             prior,
             start,
             frame: None,
+            passes: Passes::default(),
+            variant: None,
         })
     }
 
@@ -390,6 +422,17 @@ impl<S: System, const N: usize> Solver<S, N> {
     pub fn with_frame(self, frame: ImageFrame) -> Self {
         Solver {
             frame: Some(frame),
+            ..self
+        }
+    }
+
+    /// The same solver tracking with `passes` in [`MinimalSolver::solve`]; its
+    /// [`MinimalSolver::name`] gets the variant's [`Passes::suffix`].
+    pub fn with_passes(self, passes: Passes) -> Self {
+        let suffix = passes.suffix();
+        Solver {
+            passes,
+            variant: (!suffix.is_empty()).then(|| format!("{}{suffix}", self.name)),
             ..self
         }
     }
@@ -489,6 +532,8 @@ impl<S: System, const N: usize> Solver<S, N> {
             std::array::from_fn(|i| std::array::from_fn(|p| sample[p][i]));
         let opts = SolveOptions {
             frame: self.frame,
+            arc_height: self.passes.arc_height,
+            second_pass: self.passes.second_pass,
             ..SolveOptions::default()
         };
         solve(&pixels, &opts)
@@ -641,7 +686,7 @@ fn depths<const N: usize>(lambda: &[f64]) -> [[f64; N]; 3] {
 
 impl<S: System + Clone, const N: usize> MinimalSolver for Solver<S, N> {
     fn name(&self) -> &str {
-        &self.name
+        self.variant.as_deref().unwrap_or(&self.name)
     }
 
     fn sample_size(&self) -> usize {
@@ -739,26 +784,29 @@ pub fn sample_size(name: &str) -> Result<usize, crate::Error> {
     }
 }
 
-/// The solver called `name` behind the robust pipeline's interface, conditioning by `frame`.
+/// The solver called `name` behind the robust pipeline's interface, conditioning by `frame`
+/// and tracking with `passes`.
 pub fn minimal_solver(
     name: &str,
     frame: Option<ImageFrame>,
+    passes: Passes,
 ) -> Result<Box<dyn MinimalSolver>, crate::Error> {
     sample_size(name)?;
     fn boxed<S: System + Clone + 'static, const N: usize>(
         s: Result<Solver<S, N>, SolveError>,
         frame: Option<ImageFrame>,
+        passes: Passes,
     ) -> Result<Box<dyn MinimalSolver>, crate::Error> {
-        let s = s?;
+        let s = s?.with_passes(passes);
         Ok(Box::new(match frame {
             Some(f) => s.with_frame(f),
             None => s,
         }))
     }
     match name {
-        "ffuv0" => boxed(crate::ffuv0::solver(), frame),
-        "fguv0" => boxed(crate::fguv0::solver(), frame),
-        _ => boxed(crate::fguvs::solver(), frame),
+        "ffuv0" => boxed(crate::ffuv0::solver(), frame, passes),
+        "fguv0" => boxed(crate::fguv0::solver(), frame, passes),
+        _ => boxed(crate::fguvs::solver(), frame, passes),
     }
 }
 

@@ -22,7 +22,8 @@ enum LayoutArg {
 /// Arguments of `cargo xtask evaluate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Solvers, comma-separated, e.g. `fguv0,ffuv0,fguvs,kruppa8`.
+    /// Solvers, comma-separated, e.g. `fguv0,ffuv0,fguvs,kruppa8`; a depth solver's variant
+    /// names its passes after `+`: `fguv0+second-pass`, `fguv0+arc`, `fguv0+arc=0.15`.
     #[arg(long, value_delimiter = ',', required = true)]
     solver: Vec<String>,
     /// Scenes per noise level.

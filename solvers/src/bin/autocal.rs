@@ -13,7 +13,7 @@ use serde_json::json;
 use solvers::calibrate::frame_of;
 use solvers::cameras::{Candidate, Prior, Track};
 use solvers::homotopy::System;
-use solvers::online::{minimal_solver, sample_size, Solution, SolveOptions, Solver};
+use solvers::online::{minimal_solver, sample_size, Passes, Solution, SolveOptions, Solver};
 use solvers::{
     calibrate_with, cli, colmap, demo, Calibration, Error, MinimalSolver, Options, Tracks,
 };
@@ -293,7 +293,7 @@ impl MinimalSolver for Progress<'_> {
 /// and the output is not JSON.
 fn run_pipeline(tracks: &Tracks, opts: &Options, json: bool) -> Result<Calibration, Error> {
     // Depth solvers are conditioned by the data's frame; the others (Kruppa) by the registry.
-    let solver = match minimal_solver(&opts.solver, Some(frame_of(tracks)?)) {
+    let solver = match minimal_solver(&opts.solver, Some(frame_of(tracks)?), Passes::default()) {
         Err(Error::UnknownSolver { .. }) => solvers::registry::solver(&opts.solver)?,
         other => other?,
     };

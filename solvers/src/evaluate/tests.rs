@@ -99,10 +99,15 @@ fn opts(scenes: usize, sigmas: &[f64], layout: Layout) -> Options {
     }
 }
 
-/// The CSV without its last column (`seconds`, the only non-deterministic one).
+/// The CSV without its `seconds` column, the only non-deterministic one.
 fn without_seconds(csv: &str) -> Vec<String> {
+    let seconds = CSV_HEADER.split(',').position(|c| c == "seconds").unwrap();
     csv.lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .map(|l| {
+            let mut fields: Vec<&str> = l.split(',').collect();
+            fields.remove(seconds);
+            fields.join(",")
+        })
         .collect()
 }
 
@@ -128,6 +133,7 @@ fn exact_candidates_give_zero_error_without_noise_in_both_layouts() {
             for v in [m.re, m.re_gt] {
                 assert!(v < 1e-8, "{r:?}");
             }
+            assert!(r.closest_k.unwrap() < 1e-15, "{r:?}");
             for v in [m.eps_r, m.eps_c] {
                 assert!(v < 1e-5, "{r:?}");
             }
@@ -238,7 +244,41 @@ fn failures_are_counted_and_summarised() {
             _ => assert!(!r.failed),
         }
     }
+    // The closest candidate of `far` is its K scaled by 1.6 but for K₃₃: `‖0.6 K₂ₓ₃‖ / ‖K‖`.
+    let k = |r: &Row| {
+        clean_scene(&config(&far, &o).unwrap(), o.seed, r.scene)
+            .unwrap()
+            .k
+    };
+    for r in rows.iter().filter(|r| r.sigma == 0.0) {
+        let closest = r.closest_k.unwrap();
+        match r.solver.as_str() {
+            "far" => {
+                let top = k(r).fixed_rows::<2>(0).norm();
+                let expected = 0.6 * top / k(r).norm();
+                assert!((closest - expected).abs() < 1e-12, "{closest} {expected}");
+            }
+            "none" => assert_eq!(closest, f64::INFINITY),
+            _ => assert!(closest < 1e-15, "{closest}"),
+        }
+    }
     let md = summary(&rows);
+    assert!(md.contains("| far | 0 of 4 |"), "{md}");
+    assert!(md.contains("| none | 0 of 4 | inf | 0 |"), "{md}");
+    assert!(md.contains("| good | 4 of 4 |"), "{md}");
+    // Rows of a file written before `closest_k` existed count as not recorded.
+    let old: Vec<Row> = rows
+        .iter()
+        .map(|r| Row {
+            closest_k: None,
+            ..r.clone()
+        })
+        .collect();
+    assert!(
+        summary(&old).contains("| good | 0 of 0 | NaN | 4 |"),
+        "{}",
+        summary(&old)
+    );
     assert!(md.contains("| far | 100.0 % | 100.0 % |"), "{md}");
     assert!(md.contains("| none | 100.0 % | 100.0 % |"), "{md}");
     assert!(md.contains("| good | 0.0 % | 0.0 % |"), "{md}");
@@ -354,8 +394,26 @@ fn the_csv_parses_back_to_the_same_rows() {
     // A scene without a candidate (empty metrics) and an undefined metric (NaN) round-trip too.
     rows[1].metrics = None;
     rows[2].metrics.as_mut().unwrap().eps_c = f64::NAN;
+    rows[0].closest_k = Some(f64::INFINITY);
     let text = csv(&rows);
     assert_eq!(csv(&parse_csv(&text).unwrap()), text);
+    // A file of the header before `closest_k` parses, its rows without it.
+    let legacy: String = text
+        .lines()
+        .map(|l| format!("{}\n", l.rsplit_once(',').unwrap().0))
+        .collect();
+    assert!(legacy.starts_with(&format!("{CSV_HEADER_WITHOUT_CLOSEST_K}\n")));
+    let parsed = parse_csv(&legacy).unwrap();
+    assert!(parsed.iter().all(|r| r.closest_k.is_none()));
+    assert_eq!(parsed[1].metrics, None);
+    // A row must have the fields of its file's header.
+    let mut lines: Vec<String> = legacy.lines().map(String::from).collect();
+    lines[1].push_str(",0");
+    let err = parse_csv(&(lines.join("\n") + "\n")).unwrap_err();
+    assert!(
+        err.contains("line 2") && err.contains("expected 14"),
+        "{err}"
+    );
     let broken = text.replacen(",degenerate,", ",sideways,", 1);
     let err = parse_csv(&broken).unwrap_err();
     assert!(err.contains("line 2") && err.contains("sideways"), "{err}");
@@ -431,39 +489,28 @@ fn a_run_directory_refuses_other_options_and_names_a_corrupt_unit() {
 /// docs/evaluation.md, made with the paths along the straight segment) whose true K that run
 /// did not find — 542 (the wrong candidate), 562, 670, 917 (failed) — give it with one pass
 /// along the arc through complex `t` (`SolveOptions::arc_height`, docs/homotopy.md §The arc as
-/// the first pass). About two minutes of one core.
+/// the first pass), here through the registry's variant `fguv0+arc` as the evaluation runs it
+/// (docs/evaluation.md §Variants). About two minutes of one core.
 #[test]
 #[cfg_attr(
     not(start_data_fguv0),
     ignore = "start-data/fguv0.ron absent at build time: run `cargo xtask generate --solver fguv0`"
 )]
 fn the_arc_finds_the_true_k_of_the_four_degenerate_scenes_the_segment_misses() {
-    use crate::online::SolveOptions;
-    use nalgebra::Point2;
-    let solver = crate::fguv0::solver().unwrap();
+    let solver = crate::registry::solver("fguv0+arc").unwrap();
+    assert_eq!(solver.name(), "fguv0+arc");
     let cfg = SceneConfig {
         layout: Layout::KruppaDegenerate,
         ..SceneConfig::paper("fguv0").unwrap()
     };
-    let opts = SolveOptions {
-        arc_height: crate::homotopy::ARC_HEIGHT,
-        ..SolveOptions::default()
-    };
     for j in [542, 562, 670, 917] {
         let sc = clean_scene(&cfg, 0, j).unwrap();
-        let points = std::array::from_fn(|v| {
-            std::array::from_fn(|p| Point2::new(sc.points[v][p][0], sc.points[v][p][1]))
-        });
-        let report = solver.solve_with(&points, &opts).unwrap();
-        let best = report
-            .solutions
-            .iter()
-            .map(|s| (s.k - sc.k).norm() / sc.k.norm())
-            .fold(f64::INFINITY, f64::min);
+        let candidates = solver.solve(&tracks(&sc)[..solver.sample_size()]);
+        let best = closest_k(&candidates, &sc.k);
         eprintln!(
             "scene {j}: {} candidates, closest K {best:.1e}",
-            report.solutions.len()
+            candidates.len()
         );
-        assert!(best <= 1e-6, "scene {j}: closest K {best:e}");
+        assert!(best <= TRUE_K_TOL, "scene {j}: closest K {best:e}");
     }
 }

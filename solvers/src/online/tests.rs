@@ -227,7 +227,7 @@ fn missing_start_data_is_a_typed_error() {
         Err(SolveError::MissingStartData { solver }) if solver == "no-such-solver"
     ));
     assert!(matches!(
-        minimal_solver("fguvx", None).err(),
+        minimal_solver("fguvx", None, Passes::default()).err(),
         Some(crate::Error::UnknownSolver { .. })
     ));
 }

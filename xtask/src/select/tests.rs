@@ -57,6 +57,7 @@ fn row(solver: &str, scene: usize, re: Option<f64>, delta_fg: f64) -> Row {
             eps_c: 0.0,
         }),
         candidates: usize::from(re.is_some()),
+        closest_k: None,
         seconds: 0.0,
     }
 }
