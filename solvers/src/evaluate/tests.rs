@@ -485,32 +485,44 @@ fn a_run_directory_refuses_other_options_and_names_a_corrupt_unit() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The four noiseless degenerate scenes of the committed 1000-scene run (seed 0,
-/// docs/evaluation.md, made with the paths along the straight segment) whose true K that run
-/// did not find — 542 (the wrong candidate), 562, 670, 917 (failed) — give it with one pass
-/// along the arc through complex `t` (`SolveOptions::arc_height`, docs/homotopy.md §The arc as
-/// the first pass), here through the registry's variant `fguv0+arc` as the evaluation runs it
-/// (docs/evaluation.md §Variants). About two minutes of one core.
+/// The noiseless scenes (seed 0) whose true K the committed runs with the paths along the
+/// straight segment did not find — degenerate scenes 542 (the wrong candidate), 562, 670, 917
+/// (failed) of the 1000-scene run, and general scene 106 (the wrong candidate, closest K 0.52)
+/// of the general-layout run (docs/evaluation.md) — give it with one pass along the arc
+/// through complex `t` (`SolveOptions::arc_height`, docs/homotopy.md §The arc as the first
+/// pass), which is the second pass of the default solver: solved here through the registry's
+/// variant `fguv0+arc` as an evaluation runs it (docs/evaluation.md §Variants). About two and
+/// a half minutes of one core.
 #[test]
 #[cfg_attr(
     not(start_data_fguv0),
     ignore = "start-data/fguv0.ron absent at build time: run `cargo xtask generate --solver fguv0`"
 )]
-fn the_arc_finds_the_true_k_of_the_four_degenerate_scenes_the_segment_misses() {
+fn the_arc_finds_the_true_k_of_the_noiseless_scenes_the_segment_misses() {
     let solver = crate::registry::solver("fguv0+arc").unwrap();
     assert_eq!(solver.name(), "fguv0+arc");
-    let cfg = SceneConfig {
-        layout: Layout::KruppaDegenerate,
-        ..SceneConfig::paper("fguv0").unwrap()
-    };
-    for j in [542, 562, 670, 917] {
+    let scenes = [
+        (Layout::KruppaDegenerate, 542),
+        (Layout::KruppaDegenerate, 562),
+        (Layout::KruppaDegenerate, 670),
+        (Layout::KruppaDegenerate, 917),
+        (Layout::General, 106),
+    ];
+    for (layout, j) in scenes {
+        let cfg = SceneConfig {
+            layout,
+            ..SceneConfig::paper("fguv0").unwrap()
+        };
         let sc = clean_scene(&cfg, 0, j).unwrap();
         let candidates = solver.solve(&tracks(&sc)[..solver.sample_size()]);
         let best = closest_k(&candidates, &sc.k);
         eprintln!(
-            "scene {j}: {} candidates, closest K {best:.1e}",
+            "{layout:?} scene {j}: {} candidates, closest K {best:.1e}",
             candidates.len()
         );
-        assert!(best <= TRUE_K_TOL, "scene {j}: closest K {best:e}");
+        assert!(
+            best <= TRUE_K_TOL,
+            "{layout:?} scene {j}: closest K {best:e}"
+        );
     }
 }
