@@ -49,7 +49,7 @@ pub struct InstanceResult {
     #[serde(default)]
     pub arc_height: f64,
     /// Whether every start solution was tracked a second time, along the other path of
-    /// [`passes`] (the online solvers' `SolveOptions::second_pass`); the figures above are
+    /// [`passes`] (the online solvers' `Passes::second_pass`); the figures above are
     /// then over both passes.
     #[serde(default)]
     pub second_pass: bool,
@@ -75,7 +75,7 @@ impl InstanceOptions {
         let solve = solvers::online::SolveOptions::default();
         InstanceOptions {
             tracker: solve.tracker,
-            arc_height: solve.arc_height,
+            arc_height: solve.passes.arc_height,
             second_pass,
         }
     }

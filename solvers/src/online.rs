@@ -10,8 +10,8 @@
 //! 2. builds the real target parameters (view-major, the `x` then the `y` coordinates);
 //! 3. tracks every start solution along the segment `p₀ → p₁` (`homotopy::track_all`; `p₀` is
 //!    a generic complex point, so the segment avoids the discriminant with probability one; or
-//!    along the arc of [`SolveOptions::arc_height`] through complex `t`; with
-//!    [`SolveOptions::second_pass`], then once more along the other of the two);
+//!    along the arc of [`Passes::arc_height`] through complex `t`; with
+//!    [`Passes::second_pass`], then once more along the other of the two);
 //! 4. keeps the successful endpoints that are real ([`IMAG_TOL`]) with `w_f, w_g > 0` and all
 //!    depths positive (cheirality; `λ_11 = 1` fixes the sign of the homogeneous depths);
 //! 5. undoes the conditioning on `K` (`K = A⁻¹ K̃`; depths are unchanged) and recovers the poses
@@ -80,7 +80,7 @@ pub enum SolveError {
         expected: usize,
         found: usize,
     },
-    /// A [`SolveOptions::arc_height`] that is not a finite number.
+    /// A [`Passes::arc_height`] that is not a finite number.
     #[error("arc height {0} is not a finite number")]
     ArcHeight(f64),
     #[error(transparent)]
@@ -148,7 +148,7 @@ impl StatusCounts {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SolveReport<const N: usize> {
     pub solutions: Vec<Solution<N>>,
-    /// Paths tracked (the start solutions, twice with [`SolveOptions::second_pass`]).
+    /// Paths tracked (the start solutions, twice with [`Passes::second_pass`]).
     pub paths: usize,
     /// Paths ending in a regular solution (`PathStatus::Success`) that no earlier path reached:
     /// the distinct solutions found (`homotopy::duplicates`).
@@ -175,18 +175,8 @@ pub struct SolveOptions {
     /// The conditioning frame; `None`: the bounding box of the points of all three views.
     pub frame: Option<ImageFrame>,
     pub tracker: TrackerOptions,
-    /// Height `h` of the arc `τ(t) = t + i·h·t(1 − t)` of the complex `t`-line that the first
-    /// pass takes from `p₀` to `p₁` ([`ParameterPath::arc`]); `0` (the default) takes the
-    /// straight segment, with detours around failures. [`ARC_HEIGHT`](crate::homotopy::ARC_HEIGHT) is a fifth faster on SM
-    /// §11.4 fguv0 scenes but missed the true solution more often: in 3 of 280 consistent
-    /// instances against 2 (docs/homotopy.md §The arc as the first pass).
-    pub arc_height: f64,
-    /// Track every start solution a second time, along the other of the two paths of
-    /// [`passes`] (the straight segment after an arc, the arc of height [`ARC_HEIGHT`](crate::homotopy::ARC_HEIGHT) after
-    /// the segment), and keep the endpoints the first pass did not reach (docs/homotopy.md
-    /// §Second pass). Twice the cost; for users who want every solution the start data can
-    /// give rather than speed. Off by default.
-    pub second_pass: bool,
+    /// Which paths the solve tracks: one pass along the straight segment by default.
+    pub passes: Passes,
 }
 
 impl Default for SolveOptions {
@@ -207,19 +197,28 @@ impl Default for SolveOptions {
                 detour: true,
                 ..TrackerOptions::default()
             },
-            arc_height: 0.0,
-            second_pass: false,
+            passes: Passes::default(),
         }
     }
 }
 
-/// The passes of a solve ([`SolveOptions::arc_height`], [`SolveOptions::second_pass`]) for a
-/// [`Solver`] used through [`MinimalSolver`], whose options are set once rather than per call:
-/// the solver variants of `registry` (`fguv0+second-pass`, `fguv0+arc`) that `cargo xtask
-/// evaluate` runs side by side with the default. The default is one pass along the segment.
+/// The passes of a solve ([`SolveOptions::passes`]), also set once for a [`Solver`] used
+/// through [`MinimalSolver`] ([`Solver::with_passes`]): the solver variants of `registry`
+/// (`fguv0+second-pass`, `fguv0+arc`) that `cargo xtask evaluate` runs side by side with the
+/// default. The default is one pass along the segment.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Passes {
+    /// Height `h` of the arc `τ(t) = t + i·h·t(1 − t)` of the complex `t`-line that the first
+    /// pass takes from `p₀` to `p₁` ([`ParameterPath::arc`]); `0` (the default) takes the
+    /// straight segment, with detours around failures. [`ARC_HEIGHT`](crate::homotopy::ARC_HEIGHT)
+    /// is a fifth faster on SM §11.4 fguv0 scenes but missed the true solution more often: in 3
+    /// of 280 consistent instances against 2 (docs/homotopy.md §The arc as the first pass).
     pub arc_height: f64,
+    /// Track every start solution a second time, along the other of the two paths of
+    /// [`passes`] (the straight segment after an arc, the arc of height
+    /// [`ARC_HEIGHT`](crate::homotopy::ARC_HEIGHT) after the segment), and keep the endpoints
+    /// the first pass did not reach (docs/homotopy.md §Second pass). Twice the cost; for users
+    /// who want every solution the start data can give rather than speed. Off by default.
     pub second_pass: bool,
 }
 
@@ -473,16 +472,20 @@ impl<S: System, const N: usize> Solver<S, N> {
         opts: &SolveOptions,
         on_path: &(dyn Fn() + Sync),
     ) -> Result<SolveReport<N>, SolveError> {
-        if !opts.arc_height.is_finite() {
-            return Err(SolveError::ArcHeight(opts.arc_height));
+        let Passes {
+            arc_height,
+            second_pass,
+        } = opts.passes;
+        if !arc_height.is_finite() {
+            return Err(SolveError::ArcHeight(arc_height));
         }
         let norm = conditioning(pixels, opts)?;
         let target = target(&norm, pixels);
         let paths = passes(
             self.start.parameters.clone(),
             target,
-            opts.arc_height,
-            opts.second_pass,
+            arc_height,
+            second_pass,
         );
         let (ends, first) = track_passes(
             &self.system,
@@ -532,8 +535,7 @@ impl<S: System, const N: usize> Solver<S, N> {
             std::array::from_fn(|i| std::array::from_fn(|p| sample[p][i]));
         let opts = SolveOptions {
             frame: self.frame,
-            arc_height: self.passes.arc_height,
-            second_pass: self.passes.second_pass,
+            passes: self.passes,
             ..SolveOptions::default()
         };
         solve(&pixels, &opts)

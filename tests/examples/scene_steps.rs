@@ -9,12 +9,12 @@
 //! Knobs (environment): `SEED0`, `SEED1` = the scene seeds `SEED0..SEED1` (default 0..3),
 //! `SIGMA` = pixel noise (default 0), the tracker knobs of [`autocal_tests::tracker_knobs`]
 //! (defaults: the online solvers' options), `ARC=h` = the first pass's arc height
-//! (`SolveOptions::arc_height`; `0` the straight segment), `NPATHS=n` = only the first `n` start solutions,
+//! (`Passes::arc_height`; `0` the straight segment), `NPATHS=n` = only the first `n` start solutions,
 //! `PATH_ONLY=i,j,…` = only these start solutions.
 use autocal_tests::{knob, tracker_knobs};
 use nalgebra::Point2;
 use rand::SeedableRng;
-use solvers::online::SolveOptions;
+use solvers::online::{Passes, SolveOptions};
 use solvers::scene::{self, SceneConfig};
 use solvers::start_data::StartData;
 
@@ -32,7 +32,10 @@ fn main() {
     let base = SolveOptions::default();
     let opts = SolveOptions {
         tracker: tracker_knobs(base.tracker.clone()),
-        arc_height: knob("ARC", base.arc_height),
+        passes: Passes {
+            arc_height: knob("ARC", base.passes.arc_height),
+            ..base.passes
+        },
         ..base
     };
     let (mut steps, mut rejected, mut paths, mut distinct, mut failed) = (0, 0, 0, 0, 0);

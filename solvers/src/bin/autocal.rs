@@ -184,8 +184,10 @@ fn solve_exact<S: System + Clone, const N: usize>(
     });
     let opts = SolveOptions {
         frame: Some(frame_of(tracks)?),
-        arc_height: a.arc_height,
-        second_pass: a.second_pass,
+        passes: Passes {
+            arc_height: a.arc_height,
+            second_pass: a.second_pass,
+        },
         ..SolveOptions::default()
     };
     let passes = if a.second_pass { 2 } else { 1 };

@@ -489,7 +489,7 @@ fn a_run_directory_refuses_other_options_and_names_a_corrupt_unit() {
 /// straight segment did not find — degenerate scenes 542 (the wrong candidate), 562, 670, 917
 /// (failed) of the 1000-scene run, and general scene 106 (the wrong candidate, closest K 0.52)
 /// of the general-layout run (docs/evaluation.md) — give it with one pass along the arc
-/// through complex `t` (`SolveOptions::arc_height`, docs/homotopy.md §The arc as the first
+/// through complex `t` (`Passes::arc_height`, docs/homotopy.md §The arc as the first
 /// pass), which is the second pass of the default solver: solved here through the registry's
 /// variant `fguv0+arc` as an evaluation runs it (docs/evaluation.md §Variants). About two and
 /// a half minutes of one core.

@@ -27,7 +27,7 @@ pub const DETOUR: f64 = 0.02;
 pub const WIDE_DETOUR: f64 = 0.1;
 
 /// Height of the arc through complex `t` of a solve's *second pass* after the straight segment,
-/// or of its first pass on request ([`ParameterPath::arc`], `SolveOptions::arc_height`,
+/// or of its first pass on request ([`ParameterPath::arc`], `Passes::arc_height`,
 /// docs/homotopy.md §The arc as the first pass): `|Im τ| ≤ ARC_HEIGHT/4`, three times the wide
 /// detour's. As a first pass on noiseless and noisy SM §11.4 fguv0 scenes it takes 18–23 %
 /// fewer steps than the straight segment (whose real target behaves like a near-singular

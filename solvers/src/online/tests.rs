@@ -780,7 +780,7 @@ fn a_path_through_infinity_keeps_the_truth_of_degenerate_scene_163() {
     assert!(dist(&r.x, &truth) < 1e-8, "{r:?}");
 }
 
-/// The second pass ([`SolveOptions::second_pass`]) leaves the first pass as it was and adds
+/// The second pass ([`Passes::second_pass`]) leaves the first pass as it was and adds
 /// only solutions no path of the first pass reached, all of them genuine. On 60 of the fguv0
 /// start solutions and a noiseless scene, the arc leads some of them to solutions their
 /// segments do not reach (its homotopy class differs by the branch points of the strip in
@@ -804,7 +804,10 @@ fn a_second_pass_keeps_the_first_and_adds_what_it_missed() {
         ..SolveOptions::default()
     };
     let two = SolveOptions {
-        second_pass: true,
+        passes: Passes {
+            second_pass: true,
+            ..one.passes
+        },
         ..one.clone()
     };
     let a = solver.solve_with(&points, &one).unwrap();
