@@ -17,7 +17,7 @@
 
 use crate::error::Error;
 use crate::monodromy::{random_node, Monodromy, MonodromyOptions, MonodromyResult};
-use crate::trace_test::{solve_certified, TraceReport, NODE_OFFSET};
+use crate::trace_test::{solve_certified, Slice, TraceReport, NODE_OFFSET};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use solvers::homotopy::C64;
@@ -53,7 +53,8 @@ pub fn solve(
         ..opts.clone()
     };
     if certify {
-        let c = solve_certified(&sys, &pair.p, &pair.x, opts)?;
+        let all = Slice::all(solvers::homotopy::System::nvars(&sys));
+        let c = solve_certified(&sys, &pair.p, &pair.x, &all, opts)?;
         Ok((c.monodromy, Some(c.trace)))
     } else {
         let mut m = Monodromy::new(&sys, &pair.p, &pair.x, opts)?;

@@ -30,9 +30,38 @@
 //! `r = ‖s(τ) − 2s(0) + s(−τ)‖_∞ / max(1, ‖s(τ) − s(0)‖_∞)`. It vanishes (to rounding) when `S`
 //! is the complete intersection of the components met, and is of order `|τ|` otherwise.
 //! A missing solution of `W₀` or `W_ℓ`, a duplicate, or a wrong merge all make it non-zero.
+//!
+//! **Coordinates (session 25).** The slice and the trace may use a subset `J` of the unknowns:
+//! `ℓ(x) = a·x_J + b`, `ψ = λ·ℓ(x)`, and the trace of `g ∈ {λ} ∪ {x_j : j ∈ J}` only. On the
+//! smooth model of each component of `C`, the trace `T_g(t) = Σ_{ψ(c) = t} g(c)` of the finite
+//! map `ψ` is regular wherever no point of the fibre is a pole of `g`; the poles of `λ` and of
+//! `x_J` are poles of `ψ` (where `λ = ∞`, `ℓ` is finite and non-zero or infinite; where `x_J`
+//! is infinite, `ℓ` is, and `λ ≠ 0` because the fibre over `λ = 0` is `W₀`), with at least
+//! `g`'s order. So `T_g` is entire and `O(|t|)`: affine-linear, whatever the other unknowns
+//! do. At `t = 0` the fibre is `W₀ × {0}` and the zeros of `ℓ`, all affine for generic
+//! `(a, b)` (where only other unknowns escape, `x_J` has finitely many finite limits, which a
+//! generic `ℓ` misses). This is the LRS test of the image of `C` in `(λ, x_J)`, which it
+//! describes when `x ↦ x_J` separates the fibre `W₀`: [`TraceReport::separation`], below
+//! [`DEDUP_TOL`] no certificate. The gain is in `e`: it is the number of poles of `ℓ` on `C`,
+//! and the depths have far more than the intrinsics (the gauge `λ₁₁ = 1` sends the other
+//! depths of a solution to infinity wherever its homogeneous `λ₁₁` vanishes). Measured on
+//! 1g000 M = 2 (30 solutions): 196 witnesses on the intrinsic `g` against more than 1 604 on
+//! all unknowns (docs/homotopy.md §Trace test). [`Slice::of`] chooses `J` for a depth
+//! formulation.
+//!
+//! **Symmetries.** The depth flips (negating every depth of a view `j ≥ 2`) fix `x_J` and `λ`,
+//! so where a component of `C` is closed under one, `x_J` cannot separate a solution from its
+//! mirror image (1g000 M = 2: separation 0). With `H` the flips under which `W₀` is closed,
+//! `W_ℓ` is closed under `H` too before the pencil, and the separation is measured between
+//! points that `H` does not relate. Then `(λ, x_J)` separates the fibres of the quotient
+//! `C/H`, the trace of the `H`-closed set is `|H|` times that of its image there, and a linear
+//! trace makes the image a union of full fibres of components of `C/H` (LRS again), hence the
+//! set a union of full fibres of components of `C`.
 
 use crate::error::Error;
-use crate::monodromy::{random_node, Monodromy, MonodromyOptions, MonodromyResult, NodeSampler};
+use crate::monodromy::{
+    random_node, Monodromy, MonodromyOptions, MonodromyResult, NodeSampler, DEDUP_TOL,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use solvers::homotopy::{track, track_all, ParameterPath, PathStatus, System, C64};
@@ -50,6 +79,113 @@ pub const TRACE_TOL: f64 = 1e-8;
 
 /// Certification rounds (each adds a monodromy loop when the previous trace test failed).
 pub const CERTIFY_ROUNDS: usize = 3;
+
+/// Stagnation loops of the monodromy that computes `W_ℓ` (at least; more if the caller's
+/// options ask for more). `W_ℓ` has several times as many points as `W₀`, and stopping early
+/// costs a certificate (the residual then stays `O(τ)`), never a wrong one; five is
+/// HomotopyContinuation.jl's `max_loops_no_progress` for the same search.
+pub const SLICE_STAGNATION_LOOPS: usize = 5;
+
+/// What the trace test slices and sums (module docs, §Coordinates).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slice {
+    /// The unknowns `J`, increasing.
+    pub coordinates: Vec<usize>,
+    /// Generators of a group `G` of sign symmetries of the system that fix `x_J`: each lists
+    /// the unknowns it negates (a formulation's depth flips,
+    /// `Formulation::depth_sign_symmetries`).
+    pub flips: Vec<Vec<usize>>,
+}
+
+impl Slice {
+    /// Every unknown, no symmetry: the test of Leykin–Rodriguez–Sottile.
+    pub fn all(n: usize) -> Self {
+        Slice {
+            coordinates: (0..n).collect(),
+            flips: Vec::new(),
+        }
+    }
+
+    /// The slice of a depth formulation: the unknown intrinsics `0..k`, whose poles on the
+    /// curve are far fewer than the depths' (which escape wherever a depth of the gauge view's
+    /// point vanishes), with the depth flips, which fix them; every unknown when no intrinsic
+    /// is unknown.
+    pub fn of(form: &crate::formulation::Formulation) -> Self {
+        match form.k() {
+            0 => Slice::all(form.nvars()),
+            k => Slice {
+                coordinates: (0..k).collect(),
+                flips: form.depth_sign_symmetries(),
+            },
+        }
+    }
+
+    /// The non-identity elements of `G`, each as the unknowns it negates.
+    fn group(&self) -> Vec<Vec<usize>> {
+        (1..1usize << self.flips.len())
+            .map(|mask| {
+                let mut negated: Vec<usize> = Vec::new();
+                for (g, flip) in self.flips.iter().enumerate() {
+                    if mask >> g & 1 == 1 {
+                        for &j in flip {
+                            match negated.iter().position(|&i| i == j) {
+                                Some(at) => {
+                                    negated.remove(at);
+                                }
+                                None => negated.push(j),
+                            }
+                        }
+                    }
+                }
+                negated
+            })
+            .collect()
+    }
+
+    fn check(&self, n: usize) -> Result<(), Error> {
+        let c = &self.coordinates;
+        if c.is_empty() || c.windows(2).any(|w| w[0] >= w[1]) || c[c.len() - 1] >= n {
+            return Err(Error::Homotopy(format!(
+                "the trace test's coordinates must be increasing unknown indices below {n}, got {c:?}"
+            )));
+        }
+        if self
+            .flips
+            .iter()
+            .flatten()
+            .any(|j| *j >= n || c.contains(j))
+        {
+            return Err(Error::Homotopy(format!(
+                "the trace test's symmetries must negate unknowns below {n} outside {c:?}, got {:?}",
+                self.flips
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// `σ·z`: `z` with the unknowns `negated` negated.
+fn flipped(z: &[C64], negated: &[usize]) -> Vec<C64> {
+    let mut y = z.to_vec();
+    for &j in negated {
+        y[j] = -y[j];
+    }
+    y
+}
+
+/// The monodromy's duplicate test, `‖x − y‖_∞ / max(1, ‖y‖_∞) ≤ DEDUP_TOL`.
+fn same_point(x: &[C64], y: &[C64]) -> bool {
+    let (mut d, mut m) = (0.0_f64, 1.0_f64);
+    for (a, b) in x.iter().zip(y) {
+        d = d.max((a - b).norm());
+        m = m.max(b.norm());
+    }
+    d <= DEDUP_TOL * m
+}
+
+fn contains(set: &[Vec<C64>], y: &[C64]) -> bool {
+    set.iter().any(|x| same_point(y, x))
+}
 
 const Z: C64 = C64::new(0.0, 0.0);
 
@@ -107,42 +243,50 @@ impl<S: System + ?Sized> Curve<'_, S> {
     }
 }
 
-fn affine(a: &[C64], b: C64, x: &[C64]) -> C64 {
-    a.iter().zip(x).map(|(u, v)| u * v).sum::<C64>() + b
+/// `ℓ(x) = Σ_k a_k·x_{J_k} + b`, the affine function of the coordinates `J` only.
+fn affine(a: &[C64], b: C64, x: &[C64], coords: &[usize]) -> C64 {
+    a.iter().zip(coords).map(|(u, &j)| u * x[j]).sum::<C64>() + b
 }
 
-/// The affine slices `G(x, λ; a, b) = [F(x; p₀ + λv); a·x + b]` of `C`, parameters `(a, b)`.
-struct SliceFamily<'a, S: ?Sized>(Curve<'a, S>);
+/// The affine slices `G(x, λ; a, b) = [F(x; p₀ + λv); a·x_J + b]` of `C`, parameters `(a, b)`.
+struct SliceFamily<'a, S: ?Sized> {
+    curve: Curve<'a, S>,
+    coords: &'a [usize],
+}
 
 impl<S: System + ?Sized> System for SliceFamily<'_, S> {
     fn nvars(&self) -> usize {
-        self.0.n() + 1
+        self.curve.n() + 1
     }
     fn nparams(&self) -> usize {
-        self.0.n() + 1
+        self.coords.len() + 1
     }
     fn evaluate(&self, z: &[C64], q: &[C64], f: &mut [C64], jac: &mut [C64]) {
-        let n = self.0.n();
-        self.0.rows(z, f, Some(&mut *jac));
-        f[n] = affine(&q[..n], q[n], &z[..n]);
-        jac[n * (n + 1)..n * (n + 1) + n].copy_from_slice(&q[..n]);
-        jac[n * (n + 1) + n] = Z;
+        let (n, k) = (self.curve.n(), self.coords.len());
+        self.curve.rows(z, f, Some(&mut *jac));
+        f[n] = affine(&q[..k], q[k], z, self.coords);
+        let row = &mut jac[n * (n + 1)..(n + 1) * (n + 1)];
+        row.fill(Z);
+        for (&a, &j) in q[..k].iter().zip(self.coords) {
+            row[j] = a;
+        }
     }
     fn evaluate_value(&self, z: &[C64], q: &[C64], f: &mut [C64]) {
-        let n = self.0.n();
-        self.0.rows(z, f, None);
-        f[n] = affine(&q[..n], q[n], &z[..n]);
+        let (n, k) = (self.curve.n(), self.coords.len());
+        self.curve.rows(z, f, None);
+        f[n] = affine(&q[..k], q[k], z, self.coords);
     }
     fn evaluate_dp(&self, z: &[C64], _q: &[C64], dq: &[C64], out: &mut [C64]) {
-        let n = self.0.n();
-        self.0.zero_rows(out);
-        out[n] = affine(&dq[..n], dq[n], &z[..n]);
+        let (n, k) = (self.curve.n(), self.coords.len());
+        self.curve.zero_rows(out);
+        out[n] = affine(&dq[..k], dq[k], z, self.coords);
     }
 }
 
-/// The trace pencil `T(x, λ; t) = [F(x; p₀ + λv); λ·(a·x + b) − t]`, parameter `t`.
+/// The trace pencil `T(x, λ; t) = [F(x; p₀ + λv); λ·(a·x_J + b) − t]`, parameter `t`.
 struct TracePencil<'a, S: ?Sized> {
     curve: Curve<'a, S>,
+    coords: &'a [usize],
     a: Vec<C64>,
     b: C64,
 }
@@ -157,17 +301,19 @@ impl<S: System + ?Sized> System for TracePencil<'_, S> {
     fn evaluate(&self, z: &[C64], q: &[C64], f: &mut [C64], jac: &mut [C64]) {
         let n = self.curve.n();
         self.curve.rows(z, f, Some(&mut *jac));
-        let l = affine(&self.a, self.b, &z[..n]);
+        let l = affine(&self.a, self.b, z, self.coords);
         f[n] = z[n] * l - q[0];
-        for (j, &a) in jac[n * (n + 1)..n * (n + 1) + n].iter_mut().zip(&self.a) {
-            *j = a * z[n];
+        let row = &mut jac[n * (n + 1)..(n + 1) * (n + 1)];
+        row.fill(Z);
+        for (&a, &j) in self.a.iter().zip(self.coords) {
+            row[j] = a * z[n];
         }
-        jac[n * (n + 1) + n] = l;
+        row[n] = l;
     }
     fn evaluate_value(&self, z: &[C64], q: &[C64], f: &mut [C64]) {
         let n = self.curve.n();
         self.curve.rows(z, f, None);
-        f[n] = z[n] * affine(&self.a, self.b, &z[..n]) - q[0];
+        f[n] = z[n] * affine(&self.a, self.b, z, self.coords) - q[0];
     }
     fn evaluate_dp(&self, _z: &[C64], _q: &[C64], dq: &[C64], out: &mut [C64]) {
         let n = self.curve.n();
@@ -187,11 +333,22 @@ pub struct TraceReport {
     pub paths_tracked: usize,
     /// Pencil paths that failed (the residual is then ∞).
     pub lost: usize,
+    /// The unknowns `J` the slice and the trace use (module docs, §Coordinates).
+    pub coordinates: Vec<usize>,
+    /// The elements of the slice's symmetry group under which `W₀` is closed (the subgroup
+    /// `H`, identity not counted); `W_ℓ` was closed under them before the pencil.
+    pub symmetries: usize,
+    /// The smallest distance in the coordinates `J` between two solutions of `W₀` that no
+    /// element of `H` maps onto each other, `min ‖x_J − y_J‖_∞ / max(1, ‖y_J‖_∞)` (∞ if there
+    /// is no such pair). At most [`DEDUP_TOL`] means `x ↦ x_J` does not separate the fibre
+    /// modulo `H`, and the test cannot tell a set from another of the same projection: it
+    /// then certifies nothing.
+    pub separation: f64,
 }
 
 impl TraceReport {
     pub fn certifies(&self) -> bool {
-        self.residual < TRACE_TOL
+        self.residual < TRACE_TOL && self.separation > DEDUP_TOL
     }
 }
 
@@ -201,17 +358,48 @@ fn random_unit(n: usize, rng: &mut ChaCha8Rng) -> Vec<C64> {
         .collect()
 }
 
-/// Runs the trace test for the solutions `w0` of `F(x; p₀) = 0` (see the module docs).
+/// `min ‖x_J − y_J‖_∞ / max(1, ‖y_J‖_∞)` over the pairs of `w0` that no element of `h` maps
+/// onto each other (the monodromy's duplicate distance, restricted to `J`). `O(D²·|J|)`.
+fn separation(w0: &[Vec<C64>], coords: &[usize], h: &[Vec<usize>]) -> f64 {
+    let mut min = f64::INFINITY;
+    for (i, x) in w0.iter().enumerate() {
+        for y in &w0[i + 1..] {
+            let (mut d, mut m) = (0.0_f64, 1.0_f64);
+            for &j in coords {
+                d = d.max((x[j] - y[j]).norm());
+                m = m.max(y[j].norm());
+            }
+            if d / m < min && !h.iter().any(|s| same_point(&flipped(x, s), y)) {
+                min = d / m;
+            }
+        }
+    }
+    min
+}
+
+/// Runs the trace test for the solutions `w0` of `F(x; p₀) = 0` with the slice and the trace
+/// on the unknowns of `slice` ([`Slice::all`] is the test of LRS, a subset the cheaper test
+/// of the module docs, §Coordinates).
 pub fn trace_test<S: System + ?Sized>(
     sys: &S,
     p0: &[C64],
     w0: &[Vec<C64>],
+    slice: &Slice,
     opts: &MonodromyOptions,
 ) -> Result<TraceReport, Error> {
     let n = sys.nvars();
     let seed_x = w0
         .first()
         .ok_or_else(|| Error::Homotopy("the trace test needs at least one solution".into()))?;
+    slice.check(n)?;
+    let coords = &slice.coordinates[..];
+    let k = coords.len();
+    // H: the symmetries under which the found fibre is closed.
+    let h: Vec<Vec<usize>> = slice
+        .group()
+        .into_iter()
+        .filter(|s| w0.iter().all(|x| contains(w0, &flipped(x, s))))
+        .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
     let v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
     let curve = || Curve {
@@ -220,11 +408,14 @@ pub fn trace_test<S: System + ?Sized>(
         v: v.clone(),
     };
     // A slice through the seed point (x*, 0), then moved to a generic slice (a, b).
-    let slices = SliceFamily(curve());
-    let a_star = random_unit(n, &mut rng);
+    let slices = SliceFamily {
+        curve: curve(),
+        coords,
+    };
+    let a_star = random_unit(k, &mut rng);
     let mut q_star = a_star.clone();
-    q_star.push(-affine(&a_star, Z, seed_x));
-    let q: Vec<C64> = random_unit(n + 1, &mut rng);
+    q_star.push(-affine(&a_star, Z, seed_x, coords));
+    let q: Vec<C64> = random_unit(k + 1, &mut rng);
     let mut z_star = seed_x.clone();
     z_star.push(Z);
     let moved = track(
@@ -242,6 +433,7 @@ pub fn trace_test<S: System + ?Sized>(
     }
     let slice_opts = MonodromyOptions {
         seed: opts.seed ^ 0x0051_1ce5,
+        stagnation_loops: opts.stagnation_loops.max(SLICE_STAGNATION_LOOPS),
         node_sampler: None,
         progress: None,
         checkpoint: None,
@@ -253,8 +445,9 @@ pub fn trace_test<S: System + ?Sized>(
     // The pencil λ·ℓ(x) = t from t = 0 to ±τ.
     let pencil = TracePencil {
         curve: curve(),
-        a: q[..n].to_vec(),
-        b: q[n],
+        coords,
+        a: q[..k].to_vec(),
+        b: q[k],
     };
     let mut starts: Vec<Vec<C64>> = w0
         .iter()
@@ -264,7 +457,17 @@ pub fn trace_test<S: System + ?Sized>(
             z
         })
         .collect();
-    starts.extend(wl.solutions.iter().cloned());
+    // W_ℓ closed under H (σ fixes x_J and λ, so it maps slice points to slice points).
+    let mut witnesses = wl.solutions.clone();
+    for s in &h {
+        for w in &wl.solutions {
+            let image = flipped(w, s);
+            if !contains(&witnesses, &image) {
+                witnesses.push(image);
+            }
+        }
+    }
+    starts.extend(witnesses.iter().cloned());
     let tau = C64::from_polar(TRACE_STEP, rng.gen_range(0.0..std::f64::consts::TAU));
     let mut sums = Vec::new();
     let mut lost = 0;
@@ -274,15 +477,17 @@ pub fn trace_test<S: System + ?Sized>(
         rerun_bend: false,
         ..opts.tracker.clone()
     };
+    // The traced coordinates: x_J and λ.
+    let traced: Vec<usize> = coords.iter().copied().chain([n]).collect();
     for target in [tau, -tau] {
         let path = ParameterPath::segment(vec![Z], vec![target]);
         let res = track_all(&pencil, &starts, &path, &pencil_tracker)
             .map_err(|e| Error::Homotopy(e.to_string()))?;
         paths += res.iter().map(|r| r.attempts).sum::<usize>();
         lost += res.iter().filter(|r| !r.is_success()).count();
-        sums.push(sum(res.iter().map(|r| r.x.as_slice()), n + 1));
+        sums.push(sum(res.iter().map(|r| r.x.as_slice()), &traced));
     }
-    let s0 = sum(starts.iter().map(|z| z.as_slice()), n + 1);
+    let s0 = sum(starts.iter().map(|z| z.as_slice()), &traced);
     let residual = if lost > 0 {
         f64::INFINITY
     } else {
@@ -290,17 +495,21 @@ pub fn trace_test<S: System + ?Sized>(
     };
     Ok(TraceReport {
         residual,
-        witnesses: wl.solutions.len(),
+        witnesses: witnesses.len(),
         paths_tracked: paths,
         lost,
+        coordinates: coords.to_vec(),
+        symmetries: h.len(),
+        separation: separation(w0, coords, &h),
     })
 }
 
-fn sum<'b>(points: impl Iterator<Item = &'b [C64]>, len: usize) -> Vec<C64> {
-    let mut s = vec![Z; len];
+/// `Σ z_I` over the points, for the coordinates `I`.
+fn sum<'b>(points: impl Iterator<Item = &'b [C64]>, coords: &[usize]) -> Vec<C64> {
+    let mut s = vec![Z; coords.len()];
     for p in points {
-        for (a, b) in s.iter_mut().zip(p) {
-            *a += b;
+        for (a, &j) in s.iter_mut().zip(coords) {
+            *a += p[j];
         }
     }
     s
@@ -329,6 +538,7 @@ pub fn solve_certified<S: System + ?Sized>(
     sys: &S,
     p0: &[C64],
     x0: &[C64],
+    slice: &Slice,
     opts: &MonodromyOptions,
 ) -> Result<CertifiedSolutions, Error> {
     let mut m = Monodromy::new(sys, p0, x0, opts)?;
@@ -340,6 +550,7 @@ pub fn solve_certified<S: System + ?Sized>(
             sys,
             p0,
             &m.result().solutions,
+            slice,
             &MonodromyOptions {
                 seed: opts.seed.wrapping_add(round as u64),
                 ..opts.clone()
@@ -412,7 +623,7 @@ pub fn solve_formulation_with<S: System + ?Sized>(
         ..opts.clone()
     };
     if certify {
-        let c = solve_certified(sys, &base, &x0, opts)?;
+        let c = solve_certified(sys, &base, &x0, &Slice::of(form), opts)?;
         Ok((c.monodromy, Some(c.trace)))
     } else {
         let mut m = Monodromy::new(sys, &base, &x0, opts)?;
@@ -576,17 +787,57 @@ mod tests {
         }
     }
 
+    fn on(coordinates: &[usize]) -> Slice {
+        Slice {
+            coordinates: coordinates.to_vec(),
+            flips: Vec::new(),
+        }
+    }
+
+    /// The elements of the group generated by two disjoint flips and by two overlapping ones.
+    #[test]
+    fn the_flips_generate_their_group() {
+        let g = |flips: Vec<Vec<usize>>| {
+            let mut e: Vec<Vec<usize>> = Slice {
+                coordinates: vec![0],
+                flips,
+            }
+            .group()
+            .into_iter()
+            .map(|mut s| {
+                s.sort();
+                s
+            })
+            .collect();
+            e.sort();
+            e
+        };
+        assert_eq!(
+            g(vec![vec![1, 2], vec![3]]),
+            vec![vec![1, 2], vec![1, 2, 3], vec![3]]
+        );
+        assert_eq!(
+            g(vec![vec![1, 2], vec![2, 3]]),
+            vec![vec![1, 2], vec![1, 3], vec![2, 3]]
+        );
+        assert!(g(vec![]).is_empty());
+    }
+
+    fn toy_start() -> (Vec<C64>, Vec<C64>) {
+        let x0 = vec![C64::new(0.3, 0.2), C64::new(-0.7, 0.4)];
+        let mut p = vec![C64::new(0.1, 0.9), C64::new(0.5, -0.2), x0[0] * x0[1]];
+        p[0] = x0[0] * x0[0] + x0[1] * x0[1] - p[1] * x0[1];
+        (x0, p)
+    }
+
     #[test]
     fn toy_system_is_certified_and_an_incomplete_set_is_not() {
-        let x0 = vec![C64::new(0.3, 0.2), C64::new(-0.7, 0.4)];
-        let p = vec![C64::new(0.1, 0.9), C64::new(0.5, -0.2), x0[0] * x0[1]];
-        let mut p = p;
-        p[0] = x0[0] * x0[0] + x0[1] * x0[1] - p[1] * x0[1];
+        let (x0, p) = toy_start();
         let opts = MonodromyOptions {
             stagnation_loops: 4,
             ..Default::default()
         };
-        let res = solve_certified(&Toy, &p, &x0, &opts).unwrap();
+        let res = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts).unwrap();
         eprintln!(
             "{} solutions {:?}",
             res.monodromy.solutions.len(),
@@ -595,9 +846,50 @@ mod tests {
         assert_eq!(res.monodromy.solutions.len(), 4);
         assert!(res.trace.certifies());
         let partial = &res.monodromy.solutions[1..];
-        let broken = trace_test(&Toy, &p, partial, &opts).unwrap();
+        let broken = trace_test(&Toy, &p, partial, &Slice::all(2), &opts).unwrap();
         eprintln!("{broken:?}");
         assert!(!broken.certifies());
+    }
+
+    /// The slice and the trace on one coordinate (module docs, §Coordinates): the complete
+    /// set is certified with at most as many witnesses as the slice on both, every set with
+    /// one solution removed is rejected, and a set that a coordinate does not separate (one
+    /// solution twice, moved off itself below the duplicate distance) certifies nothing.
+    #[test]
+    fn a_slice_on_one_coordinate_certifies_the_toy_and_rejects_incomplete_sets() {
+        let (x0, p) = toy_start();
+        let opts = MonodromyOptions {
+            stagnation_loops: 4,
+            ..Default::default()
+        };
+        let full = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts).unwrap();
+        let w0 = &full.monodromy.solutions;
+        assert_eq!(w0.len(), 4);
+        for j in [0, 1] {
+            let t = trace_test(&Toy, &p, w0, &on(&[j]), &opts).unwrap();
+            eprintln!("J = {{{j}}}: {t:?}");
+            assert!(t.certifies(), "{t:?}");
+            assert!(t.witnesses <= full.trace.witnesses);
+            for missing in 0..w0.len() {
+                let mut partial = w0.clone();
+                partial.remove(missing);
+                let broken = trace_test(&Toy, &p, &partial, &on(&[j]), &opts).unwrap();
+                assert!(!broken.certifies(), "{broken:?}");
+                assert!(broken.residual > 1e3 * TRACE_TOL, "{broken:?}");
+            }
+        }
+        let mut twice = w0.clone();
+        twice.push(w0[0].iter().map(|z| z + 1e-9).collect());
+        let t = trace_test(&Toy, &p, &twice, &on(&[0]), &opts).unwrap();
+        assert!(t.separation <= DEDUP_TOL && !t.certifies(), "{t:?}");
+        for bad in [on(&[1, 0]), on(&[2]), on(&[])] {
+            assert!(trace_test(&Toy, &p, w0, &bad, &opts).is_err());
+        }
+        let flip_on_j = Slice {
+            coordinates: vec![0],
+            flips: vec![vec![0]],
+        };
+        assert!(trace_test(&Toy, &p, w0, &flip_on_j, &opts).is_err());
     }
 
     #[test]

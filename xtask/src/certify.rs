@@ -1,8 +1,13 @@
-//! `cargo xtask certify FILE…`: the Krawczyk certificate of start data
+//! `cargo xtask certify FILE… [--trace]`: the Krawczyk certificate of start data
 //! ([`solver_gen::certify`]): how many start solutions are proven regular solutions, in
-//! pairwise disjoint boxes, i.e. a proven lower bound of the solution count.
+//! pairwise disjoint boxes, i.e. a proven lower bound of the solution count; with `--trace`,
+//! also the trace test of their completeness ([`solver_gen::trace_test`], on the unknown
+//! intrinsics: docs/homotopy.md §Trace test).
 
 use solver_gen::certify::certify_start_data;
+use solver_gen::formulation::Formulation;
+use solver_gen::monodromy::MonodromyOptions;
+use solver_gen::trace_test::{trace_test, Slice};
 use solvers::start_data::StartData;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -15,6 +20,17 @@ pub struct Args {
     /// Start data files (`start-data/*.ron`).
     #[arg(required = true)]
     files: Vec<PathBuf>,
+    /// Also run the trace test: is every solution of the fibre there?
+    #[arg(long)]
+    trace: bool,
+    /// The unknowns the trace test slices and sums: `intrinsics` (the unknown intrinsics, all
+    /// unknowns where none is; `solver_gen::trace_test::Slice::of`) or `all` (the
+    /// slice of Leykin–Rodriguez–Sottile on every unknown: many more witnesses).
+    #[arg(long, default_value = "intrinsics", value_parser = ["intrinsics", "all"])]
+    trace_on: String,
+    /// Seed of the trace test's random line, slices and loops.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
@@ -41,6 +57,61 @@ pub fn run(args: &Args) -> Result<(), String> {
                 &uncertified[..uncertified.len().min(SHOWN)]
             );
         }
+        if args.trace {
+            trace(file, &data, args.trace_on == "all", args.seed)?;
+        }
     }
+    Ok(())
+}
+
+/// The trace test of the start data's solutions at their start parameters.
+fn trace(file: &std::path::Path, data: &StartData, all: bool, seed: u64) -> Result<(), String> {
+    let form = Formulation::new(
+        data.prior
+            .parse()
+            .map_err(|e| format!("{}: {e}", file.display()))?,
+        data.views,
+        data.parametrization
+            .parse()
+            .map_err(|e| format!("{}: {e}", file.display()))?,
+        data.kept.clone(),
+    )
+    .map_err(|e| format!("{}: {e}", file.display()))?;
+    let clock = Instant::now();
+    let opts = MonodromyOptions {
+        seed,
+        ..Default::default()
+    };
+    let t = trace_test(
+        crate::generate::evaluator(&form),
+        &data.start_parameters_c(),
+        &data.solutions_c(),
+        &if all {
+            Slice::all(form.nvars())
+        } else {
+            Slice::of(&form)
+        },
+        &opts,
+    )
+    .map_err(|e| format!("{}: {e}", file.display()))?;
+    println!(
+        "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e} ({}; tolerance \
+         {:.0e}), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {:.1} s",
+        file.display(),
+        t.coordinates,
+        t.symmetries,
+        t.residual,
+        if t.certifies() {
+            "certified complete"
+        } else {
+            "not certified"
+        },
+        solver_gen::trace_test::TRACE_TOL,
+        t.witnesses,
+        t.separation,
+        t.paths_tracked,
+        t.lost,
+        clock.elapsed().as_secs_f64()
+    );
     Ok(())
 }
