@@ -64,7 +64,7 @@ use crate::monodromy::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use solvers::homotopy::{track, track_all, ParameterPath, PathStatus, System, C64};
+use solvers::homotopy::{track, track_all, ParameterPath, PathStatus, Series, System, C64};
 use std::cell::RefCell;
 
 /// Modulus of the pencil value `τ`: large enough that the trace of an incomplete set bends
@@ -193,6 +193,24 @@ thread_local! {
     /// Scratch for the wrapped system's parameters, Jacobian and `∂F/∂p·v` (sized on first
     /// use per thread; no allocation afterwards).
     static SCRATCH: RefCell<Vec<C64>> = const { RefCell::new(Vec::new()) };
+    /// The wrapped system's parameters `p₀ + λ(s)·v` as four- and three-term series.
+    static SERIES4: RefCell<Vec<Series>> = const { RefCell::new(Vec::new()) };
+    static SERIES3: RefCell<Vec<Series<3>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// `c·a` for a series `a`.
+fn scaled<const L: usize>(a: Series<L>, c: C64) -> Series<L> {
+    Series(a.0.map(|z| z * c))
+}
+
+/// `Σ_k a_k·x_{J_k} + b` on series, with series (slice family) or constant (pencil) `a, b`.
+fn affine_series<const L: usize>(
+    a: impl Iterator<Item = Series<L>>,
+    b: Series<L>,
+    x: &[Series<L>],
+    coords: &[usize],
+) -> Series<L> {
+    a.zip(coords).fold(b, |acc, (u, &j)| acc + u * x[j])
 }
 
 /// The curve `C = {(x, λ) : F(x; p₀ + λ·v) = 0}` in the unknowns `z = (x, λ)`.
@@ -234,6 +252,28 @@ impl<S: System + ?Sized> Curve<'_, S> {
                 None => self.sys.evaluate_value(x, p, &mut f[..n]),
             }
         });
+    }
+
+    /// Rows `0..n` on power series: `F(x(s); p₀ + λ(s)·v)` through the wrapped system's
+    /// series evaluation (`false` if it has none).
+    fn series_rows<const L: usize>(
+        &self,
+        scratch: &'static std::thread::LocalKey<RefCell<Vec<Series<L>>>>,
+        z: &[Series<L>],
+        f: &mut [Series<L>],
+        evaluate: impl FnOnce(&S, &[Series<L>], &[Series<L>], &mut [Series<L>]) -> bool,
+    ) -> bool {
+        let (n, m) = (self.n(), self.p0.len());
+        scratch.with(|s| {
+            let mut p = s.borrow_mut();
+            if p.len() < m {
+                p.resize(m, Series::default());
+            }
+            for ((pi, &a), &d) in p.iter_mut().zip(&self.p0).zip(&self.v) {
+                *pi = Series::constant(a) + scaled(z[n], d);
+            }
+            evaluate(self.sys, &z[..n], &p[..m], &mut f[..n])
+        })
     }
 
     /// The first `n` rows of a parameter derivative of a wrapped system: the wrapped systems'
@@ -281,6 +321,22 @@ impl<S: System + ?Sized> System for SliceFamily<'_, S> {
         self.curve.zero_rows(out);
         out[n] = affine(&dq[..k], dq[k], z, self.coords);
     }
+    fn evaluate_series(&self, z: &[Series], q: &[Series], f: &mut [Series]) -> bool {
+        let (n, k) = (self.curve.n(), self.coords.len());
+        let ok = self
+            .curve
+            .series_rows(&SERIES4, z, f, |s, x, p, f| s.evaluate_series(x, p, f));
+        f[n] = affine_series(q[..k].iter().copied(), q[k], z, self.coords);
+        ok
+    }
+    fn evaluate_series2(&self, z: &[Series<3>], q: &[Series<3>], f: &mut [Series<3>]) -> bool {
+        let (n, k) = (self.curve.n(), self.coords.len());
+        let ok = self
+            .curve
+            .series_rows(&SERIES3, z, f, |s, x, p, f| s.evaluate_series2(x, p, f));
+        f[n] = affine_series(q[..k].iter().copied(), q[k], z, self.coords);
+        ok
+    }
 }
 
 /// The trace pencil `T(x, λ; t) = [F(x; p₀ + λv); λ·(a·x_J + b) − t]`, parameter `t`.
@@ -319,6 +375,34 @@ impl<S: System + ?Sized> System for TracePencil<'_, S> {
         let n = self.curve.n();
         self.curve.zero_rows(out);
         out[n] = -dq[0];
+    }
+    fn evaluate_series(&self, z: &[Series], q: &[Series], f: &mut [Series]) -> bool {
+        let n = self.curve.n();
+        let ok = self
+            .curve
+            .series_rows(&SERIES4, z, f, |s, x, p, f| s.evaluate_series(x, p, f));
+        f[n] = z[n] * self.slice_series(z) - q[0];
+        ok
+    }
+    fn evaluate_series2(&self, z: &[Series<3>], q: &[Series<3>], f: &mut [Series<3>]) -> bool {
+        let n = self.curve.n();
+        let ok = self
+            .curve
+            .series_rows(&SERIES3, z, f, |s, x, p, f| s.evaluate_series2(x, p, f));
+        f[n] = z[n] * self.slice_series(z) - q[0];
+        ok
+    }
+}
+
+impl<S: ?Sized> TracePencil<'_, S> {
+    /// `ℓ(x(s))` on series.
+    fn slice_series<const L: usize>(&self, z: &[Series<L>]) -> Series<L> {
+        affine_series(
+            self.a.iter().map(|&a| Series::constant(a)),
+            Series::constant(self.b),
+            z,
+            self.coords,
+        )
     }
 }
 
@@ -784,6 +868,78 @@ mod tests {
         fn evaluate_dp(&self, x: &[C64], _p: &[C64], dp: &[C64], out: &mut [C64]) {
             out[0] = -dp[0] - dp[1] * x[1];
             out[1] = -dp[2];
+        }
+    }
+
+    /// The series evaluation of the slice family and of the pencil against their `C64`
+    /// evaluation, on fguv0's relaxation (interpreted formulation): the constant coefficient
+    /// is the value, the `s` coefficient `∂G/∂z·z₁ + ∂G/∂q·q₁`, for both series lengths.
+    #[test]
+    fn the_wrappers_series_agree_with_their_values_and_derivatives() {
+        use crate::formulation::{Formulation, Parametrization};
+        let form = Formulation::dropping(
+            "fguv0".parse().unwrap(),
+            3,
+            Parametrization::Omega,
+            &["d12_45", "d13_45"],
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let n = form.nvars();
+        let p0 = random_unit(form.nparams(), &mut rng);
+        let curve = || Curve {
+            sys: &form,
+            p0: p0.clone(),
+            v: random_unit(form.nparams(), &mut ChaCha8Rng::seed_from_u64(8)),
+        };
+        let coords = [0, 2, 3];
+        let slices = SliceFamily {
+            curve: curve(),
+            coords: &coords,
+        };
+        let pencil = TracePencil {
+            curve: curve(),
+            coords: &coords,
+            a: random_unit(3, &mut rng),
+            b: C64::new(0.3, -0.4),
+        };
+        let systems: [&dyn System; 2] = [&slices, &pencil];
+        for sys in systems {
+            let (nz, nq) = (sys.nvars(), sys.nparams());
+            assert_eq!(nz, n + 1);
+            let z: Vec<Series> = (0..nz)
+                .map(|_| Series(std::array::from_fn(|_| random_unit(1, &mut rng)[0])))
+                .collect();
+            let q: Vec<Series> = (0..nq)
+                .map(|_| Series(std::array::from_fn(|_| random_unit(1, &mut rng)[0])))
+                .collect();
+            let coefficient = |v: &[Series], i: usize| v.iter().map(|a| a.0[i]).collect::<Vec<_>>();
+            let (z0, z1, q0, q1) = (
+                coefficient(&z, 0),
+                coefficient(&z, 1),
+                coefficient(&q, 0),
+                coefficient(&q, 1),
+            );
+            let mut f = vec![Series::default(); nz];
+            assert!(sys.evaluate_series(&z, &q, &mut f));
+            let mut value = vec![Z; nz];
+            let mut jac = vec![Z; nz * nz];
+            sys.evaluate(&z0, &q0, &mut value, &mut jac);
+            let mut dq = vec![Z; nz];
+            sys.evaluate_dp(&z0, &q0, &q1, &mut dq);
+            let z3: Vec<Series<3>> = z.iter().map(|a| a.truncate::<3>()).collect();
+            let q3: Vec<Series<3>> = q.iter().map(|a| a.truncate::<3>()).collect();
+            let mut f3 = vec![Series::<3>::default(); nz];
+            assert!(sys.evaluate_series2(&z3, &q3, &mut f3));
+            for r in 0..nz {
+                let scale = 1.0 + value[r].norm();
+                assert!((f[r].0[0] - value[r]).norm() < 1e-12 * scale, "row {r}");
+                let d: C64 = (0..nz).map(|c| jac[r * nz + c] * z1[c]).sum::<C64>() + dq[r];
+                assert!((f[r].0[1] - d).norm() < 1e-11 * (1.0 + d.norm()), "row {r}");
+                for i in 0..3 {
+                    assert_eq!(f3[r].0[i], f[r].0[i], "row {r}, coefficient {i}");
+                }
+            }
         }
     }
 
