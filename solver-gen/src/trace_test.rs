@@ -463,7 +463,8 @@ fn separation(w0: &[Vec<C64>], coords: &[usize], h: &[Vec<usize>]) -> f64 {
 
 /// Runs the trace test for the solutions `w0` of `F(x; p₀) = 0` with the slice and the trace
 /// on the unknowns of `slice` ([`Slice::all`] is the test of LRS, a subset the cheaper test
-/// of the module docs, §Coordinates).
+/// of the module docs, §Coordinates). `opts.progress` hears the monodromy that computes
+/// `W_ℓ` (its `at_base` are witnesses).
 pub fn trace_test<S: System + ?Sized>(
     sys: &S,
     p0: &[C64],
@@ -519,7 +520,6 @@ pub fn trace_test<S: System + ?Sized>(
         seed: opts.seed ^ 0x0051_1ce5,
         stagnation_loops: opts.stagnation_loops.max(SLICE_STAGNATION_LOOPS),
         node_sampler: None,
-        progress: None,
         checkpoint: None,
         ..opts.clone()
     };

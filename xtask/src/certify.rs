@@ -28,6 +28,10 @@ pub struct Args {
     /// slice of Leykin–Rodriguez–Sottile on every unknown: many more witnesses).
     #[arg(long, default_value = "intrinsics", value_parser = ["intrinsics", "all"])]
     trace_on: String,
+    /// With --trace: print a line on stderr after each batch of the monodromy that computes
+    /// the slice's witnesses.
+    #[arg(long)]
+    progress: bool,
     /// Seed of the trace test's random line, slices and loops.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -58,14 +62,14 @@ pub fn run(args: &Args) -> Result<(), String> {
             );
         }
         if args.trace {
-            trace(file, &data, args.trace_on == "all", args.seed)?;
+            trace(file, &data, args)?;
         }
     }
     Ok(())
 }
 
 /// The trace test of the start data's solutions at their start parameters.
-fn trace(file: &std::path::Path, data: &StartData, all: bool, seed: u64) -> Result<(), String> {
+fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), String> {
     let form = Formulation::new(
         data.prior
             .parse()
@@ -79,14 +83,26 @@ fn trace(file: &std::path::Path, data: &StartData, all: bool, seed: u64) -> Resu
     .map_err(|e| format!("{}: {e}", file.display()))?;
     let clock = Instant::now();
     let opts = MonodromyOptions {
-        seed,
+        seed: args.seed,
+        progress: args.progress.then(|| {
+            std::sync::Arc::new(move |p: &solver_gen::monodromy::Progress| {
+                eprintln!(
+                    "[{:>7.1} s] slice: {} witnesses, {} paths ({} failed), {} loops",
+                    clock.elapsed().as_secs_f64(),
+                    p.at_base,
+                    p.paths,
+                    p.failed,
+                    p.loops
+                );
+            }) as solver_gen::monodromy::ProgressHook
+        }),
         ..Default::default()
     };
     let t = trace_test(
         crate::generate::evaluator(&form),
         &data.start_parameters_c(),
         &data.solutions_c(),
-        &if all {
+        &if args.trace_on == "all" {
             Slice::all(form.nvars())
         } else {
             Slice::of(&form)

@@ -39,7 +39,9 @@ pub struct MonodromyArgs {
     /// (docs/homotopy.md §Predictor).
     #[arg(long, default_value = "pade", value_parser = ["pade", "rk4"])]
     pub predictor: String,
-    /// Print a line on stderr after each batch of paths (solutions, paths, elapsed time).
+    /// Print a line on stderr after each batch of paths (solutions, paths, elapsed time); with
+    /// --trace the lines after the search are the trace test's slice monodromy, whose
+    /// solutions are its witnesses.
     #[arg(long)]
     pub progress: bool,
     /// Stop after this many consecutive new loops without a new solution (default
