@@ -157,12 +157,7 @@ fn isolated(boxes: &[Option<Vec<Ci>>]) -> Vec<bool> {
 /// Certifies the start solutions of `data` at its start parameters, in the formulation its
 /// header names (prior, views, parametrization, kept equations).
 pub fn certify_start_data(data: &StartData) -> Result<FibreCertificate, Error> {
-    let form = Formulation::new(
-        data.prior.parse()?,
-        data.views,
-        data.parametrization.parse()?,
-        data.kept.clone(),
-    )?;
+    let form = Formulation::of_start_data(data)?;
     Ok(certify_fibre(
         &form,
         &data.start_parameters_c(),

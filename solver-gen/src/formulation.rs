@@ -188,6 +188,15 @@ impl Formulation {
             k,
         })
     }
+    /// The relaxation of start data: their prior, views, parametrization and kept equations.
+    pub fn of_start_data(data: &solvers::start_data::StartData) -> Result<Self, Error> {
+        Self::new(
+            data.prior.parse()?,
+            data.views,
+            data.parametrization.parse()?,
+            data.kept.clone(),
+        )
+    }
 
     /// The subsystem without the named equations (`d12_45,d13_45` style, SM notation).
     pub fn dropping(

@@ -60,7 +60,8 @@
 
 use crate::error::Error;
 use crate::monodromy::{
-    random_node, Monodromy, MonodromyOptions, MonodromyResult, NodeSampler, DEDUP_TOL,
+    random_node, relative_distance, scale, Monodromy, MonodromyOptions, MonodromyResult,
+    NodeSampler, DEDUP_TOL,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -173,18 +174,18 @@ fn flipped(z: &[C64], negated: &[usize]) -> Vec<C64> {
     y
 }
 
-/// The monodromy's duplicate test, `‖x − y‖_∞ / max(1, ‖y‖_∞) ≤ DEDUP_TOL`.
-fn same_point(x: &[C64], y: &[C64]) -> bool {
-    let (mut d, mut m) = (0.0_f64, 1.0_f64);
-    for (a, b) in x.iter().zip(y) {
-        d = d.max((a - b).norm());
-        m = m.max(b.norm());
-    }
-    d <= DEDUP_TOL * m
+/// [`relative_distance`]`(σ·x, y)` without forming `σ·x`.
+fn image_distance(x: &[C64], negated: &[usize], y: &[C64]) -> f64 {
+    let d = x.iter().zip(y).enumerate().fold(0.0_f64, |d, (j, (a, b))| {
+        let a = if negated.contains(&j) { -a } else { *a };
+        d.max((a - b).norm())
+    });
+    d / scale(y)
 }
 
+/// Whether `set` holds `y` by the monodromy's duplicate test.
 fn contains(set: &[Vec<C64>], y: &[C64]) -> bool {
-    set.iter().any(|x| same_point(y, x))
+    set.iter().any(|x| relative_distance(y, x) <= DEDUP_TOL)
 }
 
 const Z: C64 = C64::new(0.0, 0.0);
@@ -453,7 +454,7 @@ fn separation(w0: &[Vec<C64>], coords: &[usize], h: &[Vec<usize>]) -> f64 {
                 d = d.max((x[j] - y[j]).norm());
                 m = m.max(y[j].norm());
             }
-            if d / m < min && !h.iter().any(|s| same_point(&flipped(x, s), y)) {
+            if d / m < min && !h.iter().any(|s| image_distance(x, s, y) <= DEDUP_TOL) {
                 min = d / m;
             }
         }
@@ -483,7 +484,10 @@ pub fn trace_test<S: System + ?Sized>(
     let h: Vec<Vec<usize>> = slice
         .group()
         .into_iter()
-        .filter(|s| w0.iter().all(|x| contains(w0, &flipped(x, s))))
+        .filter(|s| {
+            w0.iter()
+                .all(|x| w0.iter().any(|y| image_distance(x, s, y) <= DEDUP_TOL))
+        })
         .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
     let v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);

@@ -70,17 +70,7 @@ pub fn run(args: &Args) -> Result<(), String> {
 
 /// The trace test of the start data's solutions at their start parameters.
 fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), String> {
-    let form = Formulation::new(
-        data.prior
-            .parse()
-            .map_err(|e| format!("{}: {e}", file.display()))?,
-        data.views,
-        data.parametrization
-            .parse()
-            .map_err(|e| format!("{}: {e}", file.display()))?,
-        data.kept.clone(),
-    )
-    .map_err(|e| format!("{}: {e}", file.display()))?;
+    let form = Formulation::of_start_data(data).map_err(|e| format!("{}: {e}", file.display()))?;
     let clock = Instant::now();
     let opts = MonodromyOptions {
         seed: args.seed,

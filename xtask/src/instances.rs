@@ -92,13 +92,7 @@ fn check_provenance(r: &InstanceResult, name: &str, args: &Args) -> Result<(), S
 
 pub fn run(args: &Args) -> Result<(), String> {
     let data = StartData::load(&args.start).map_err(|e| e.to_string())?;
-    let form = Formulation::new(
-        data.prior.parse().map_err(|e| format!("{e}"))?,
-        data.views,
-        data.parametrization.parse().map_err(|e| format!("{e}"))?,
-        data.kept.clone(),
-    )
-    .map_err(|e| e.to_string())?;
+    let form = Formulation::of_start_data(&data).map_err(|e| e.to_string())?;
     let system = evaluator(&form);
     let (p0, starts) = (data.start_parameters_c(), data.solutions_c());
     let mine: Vec<usize> = match &args.indices {
