@@ -340,6 +340,25 @@ fn cpu_seconds() -> f64 {
     t(u.ru_utime) + t(u.ru_stime)
 }
 
+/// Which existing result files a run leaves alone.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Finished {
+    /// Every class with a result file (a count run).
+    AnyResult,
+    /// The classes whose result went through the trace test, passed or not (a certifying
+    /// run redoes the stagnation-only counts and keeps the rest).
+    TraceTested,
+}
+
+impl Finished {
+    fn covers(self, result: &ClassResult) -> bool {
+        match self {
+            Finished::AnyResult => true,
+            Finished::TraceTested => result.trace_residual.is_some(),
+        }
+    }
+}
+
 /// Runs the unfinished jobs of `shard` one after the other (each job parallelises inside),
 /// writing one result file per job under `root`. `solve(job, seed)` runs the monodromy (certified or not);
 /// `progress(done, total)` is called after each job. Returns the number of jobs run now.
@@ -348,6 +367,31 @@ pub fn run_shard<F, P>(
     shard: Shard,
     root: &Path,
     base_seed: u64,
+    solve: F,
+    progress: P,
+) -> Result<usize, CountsError>
+where
+    F: Fn(&Job, u64) -> Result<Outcome, String>,
+    P: FnMut(usize, usize, &Job),
+{
+    run_shard_unless(
+        jobs,
+        shard,
+        root,
+        base_seed,
+        Finished::AnyResult,
+        solve,
+        progress,
+    )
+}
+
+/// [`run_shard`], skipping only the classes whose result is `finished`.
+pub fn run_shard_unless<F, P>(
+    jobs: &[Job],
+    shard: Shard,
+    root: &Path,
+    base_seed: u64,
+    finished: Finished,
     solve: F,
     mut progress: P,
 ) -> Result<usize, CountsError>
@@ -358,7 +402,7 @@ where
     let mine: Vec<&Job> = shard.select(jobs).collect();
     let mut todo = Vec::new();
     for job in &mine {
-        if read_result(&job.path(root))?.is_none() {
+        if !read_result(&job.path(root))?.is_some_and(|r| finished.covers(&r)) {
             todo.push(*job);
         }
     }

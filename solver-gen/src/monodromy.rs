@@ -844,10 +844,15 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
     /// loops bring nothing (or [`MonodromyOptions::max_edges`] is reached).
     /// A search resumed by [`Monodromy::from_state`] goes on with its stagnation count.
     pub fn run(&mut self) -> Result<(), Error> {
+        self.run_until(self.opts.stagnation_loops)
+    }
+
+    /// [`Monodromy::run`] with `stagnation_loops` in place of the options' count; a later call
+    /// with a larger count goes on where this one stopped (the trace test's early check).
+    pub fn run_until(&mut self, stagnation_loops: usize) -> Result<(), Error> {
         self.saturate()?;
         self.loop_done();
-        while self.stagnant < self.opts.stagnation_loops && self.g.edges.len() < self.opts.max_edges
-        {
+        while self.stagnant < stagnation_loops && self.g.edges.len() < self.opts.max_edges {
             self.add_loop();
             if self.saturate()? == 0 {
                 self.stagnant += 1;

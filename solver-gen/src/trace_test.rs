@@ -60,8 +60,8 @@
 
 use crate::error::Error;
 use crate::monodromy::{
-    random_node, relative_distance, scale, Monodromy, MonodromyOptions, MonodromyResult,
-    NodeSampler, DEDUP_TOL,
+    random_node, scale, Monodromy, MonodromyOptions, MonodromyResult, NodeSampler, SolutionSet,
+    DEDUP_TOL,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -84,7 +84,8 @@ pub const CERTIFY_ROUNDS: usize = 3;
 /// Stagnation loops of the monodromy that computes `W_ℓ` (at least; more if the caller's
 /// options ask for more). `W_ℓ` has several times as many points as `W₀`, and stopping early
 /// costs a certificate (the residual then stays `O(τ)`), never a wrong one; five is
-/// HomotopyContinuation.jl's `max_loops_no_progress` for the same search.
+/// HomotopyContinuation.jl's `max_loops_no_progress` for the same search. The trace is
+/// checked once before, after [`EARLY_CHECK_LOOPS`].
 pub const SLICE_STAGNATION_LOOPS: usize = 5;
 
 /// What the trace test slices and sums (module docs, §Coordinates).
@@ -174,18 +175,13 @@ fn flipped(z: &[C64], negated: &[usize]) -> Vec<C64> {
     y
 }
 
-/// [`relative_distance`]`(σ·x, y)` without forming `σ·x`.
+/// [`crate::monodromy::relative_distance`]`(σ·x, y)` without forming `σ·x`.
 fn image_distance(x: &[C64], negated: &[usize], y: &[C64]) -> f64 {
     let d = x.iter().zip(y).enumerate().fold(0.0_f64, |d, (j, (a, b))| {
         let a = if negated.contains(&j) { -a } else { *a };
         d.max((a - b).norm())
     });
     d / scale(y)
-}
-
-/// Whether `set` holds `y` by the monodromy's duplicate test.
-fn contains(set: &[Vec<C64>], y: &[C64]) -> bool {
-    set.iter().any(|x| relative_distance(y, x) <= DEDUP_TOL)
 }
 
 const Z: C64 = C64::new(0.0, 0.0);
@@ -418,6 +414,9 @@ pub struct TraceReport {
     pub paths_tracked: usize,
     /// Pencil paths that failed (the residual is then ∞).
     pub lost: usize,
+    /// Pencil runs: 1 when the check after [`EARLY_CHECK_LOOPS`] stagnant slice loops was
+    /// linear, 2 when the slice monodromy had to go on to [`SLICE_STAGNATION_LOOPS`].
+    pub checks: usize,
     /// The unknowns `J` the slice and the trace use (module docs, §Coordinates).
     pub coordinates: Vec<usize>,
     /// The elements of the slice's symmetry group under which `W₀` is closed (the subgroup
@@ -481,13 +480,11 @@ pub fn trace_test<S: System + ?Sized>(
     let coords = &slice.coordinates[..];
     let k = coords.len();
     // H: the symmetries under which the found fibre is closed.
+    let found = solution_set(w0, n);
     let h: Vec<Vec<usize>> = slice
         .group()
         .into_iter()
-        .filter(|s| {
-            w0.iter()
-                .all(|x| w0.iter().any(|y| image_distance(x, s, y) <= DEDUP_TOL))
-        })
+        .filter(|s| w0.iter().all(|x| found.find(&flipped(x, s)).is_some()))
         .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
     let v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
@@ -522,54 +519,98 @@ pub fn trace_test<S: System + ?Sized>(
     }
     let slice_opts = MonodromyOptions {
         seed: opts.seed ^ 0x0051_1ce5,
-        stagnation_loops: opts.stagnation_loops.max(SLICE_STAGNATION_LOOPS),
         node_sampler: None,
         checkpoint: None,
         ..opts.clone()
     };
-    let mut wl = Monodromy::new(&slices, &q, &moved.x, &slice_opts)?;
-    wl.run()?;
-    let wl = wl.result();
-    // The pencil λ·ℓ(x) = t from t = 0 to ±τ.
     let pencil = TracePencil {
         curve: curve(),
         coords,
         a: q[..k].to_vec(),
         b: q[k],
     };
-    let mut starts: Vec<Vec<C64>> = w0
+    let tau = C64::from_polar(TRACE_STEP, rng.gen_range(0.0..std::f64::consts::TAU));
+    let mut wl = Monodromy::new(&slices, &q, &moved.x, &slice_opts)?;
+    let mut paths = 1;
+    let last = opts.stagnation_loops.max(SLICE_STAGNATION_LOOPS);
+    for (checks, stagnation) in [EARLY_CHECK_LOOPS, last].into_iter().enumerate() {
+        wl.run_until(stagnation)?;
+        let witnesses = closed_under(&wl.result().solutions, &h, n + 1);
+        let (residual, pencil_paths, lost) = pencil_trace(&pencil, w0, &witnesses, tau, opts)?;
+        paths += pencil_paths;
+        if residual < TRACE_TOL || stagnation == last || !wl.can_grow() {
+            return Ok(TraceReport {
+                residual,
+                witnesses: witnesses.len(),
+                paths_tracked: paths + wl.result().paths_tracked,
+                lost,
+                checks: checks + 1,
+                coordinates: coords.to_vec(),
+                symmetries: h.len(),
+                separation: separation(w0, coords, &h),
+            });
+        }
+    }
+    unreachable!("the last check returns")
+}
+
+/// The slice monodromy stops after this many loops without a new witness for a first trace
+/// check. A linear trace certifies whatever way `W_ℓ` was found (module docs), so a complete
+/// set found early saves the remaining [`SLICE_STAGNATION_LOOPS`] − 1 loops (each tracks every
+/// witness twice); an incomplete one costs one more pencil (`2(D + e)` paths).
+pub const EARLY_CHECK_LOOPS: usize = 1;
+
+/// `W_ℓ` closed under `H` (σ fixes `x_J` and `λ`, so it maps slice points to slice points).
+fn closed_under(wl: &[Vec<C64>], h: &[Vec<usize>], n: usize) -> Vec<Vec<C64>> {
+    let mut set = solution_set(wl, n);
+    for s in h {
+        for w in wl {
+            set.insert(flipped(w, s));
+        }
+    }
+    set.points().to_vec()
+}
+
+/// The points as a [`SolutionSet`] with the monodromy's duplicate distance.
+fn solution_set(points: &[Vec<C64>], n: usize) -> SolutionSet {
+    let mut set = SolutionSet::new(n, DEDUP_TOL, 0);
+    for x in points {
+        set.insert(x.clone());
+    }
+    set
+}
+
+/// Tracks `(W₀ × {0}) ∪ W_ℓ` along the pencil `λ·ℓ(x) = t` from `t = 0` to `±τ`; returns
+/// the relative second difference of the trace of `(x_J, λ)` (∞ when a path failed), the
+/// paths tracked and the paths lost.
+fn pencil_trace<S: System + ?Sized>(
+    pencil: &TracePencil<'_, S>,
+    w0: &[Vec<C64>],
+    witnesses: &[Vec<C64>],
+    tau: C64,
+    opts: &MonodromyOptions,
+) -> Result<(f64, usize, usize), Error> {
+    let n = pencil.curve.n();
+    let starts: Vec<Vec<C64>> = w0
         .iter()
         .map(|x| {
             let mut z = x.clone();
             z.push(Z);
             z
         })
+        .chain(witnesses.iter().cloned())
         .collect();
-    // W_ℓ closed under H (σ fixes x_J and λ, so it maps slice points to slice points).
-    let mut witnesses = wl.solutions.clone();
-    for s in &h {
-        for w in &wl.solutions {
-            let image = flipped(w, s);
-            if !contains(&witnesses, &image) {
-                witnesses.push(image);
-            }
-        }
-    }
-    starts.extend(witnesses.iter().cloned());
-    let tau = C64::from_polar(TRACE_STEP, rng.gen_range(0.0..std::f64::consts::TAU));
-    let mut sums = Vec::new();
-    let mut lost = 0;
-    let mut paths = wl.paths_tracked + 1;
     // The sums need a bijection between starts and endpoints: no bent re-runs here.
-    let pencil_tracker = solvers::homotopy::TrackerOptions {
+    let tracker = solvers::homotopy::TrackerOptions {
         rerun_bend: false,
         ..opts.tracker.clone()
     };
     // The traced coordinates: x_J and λ.
-    let traced: Vec<usize> = coords.iter().copied().chain([n]).collect();
+    let traced: Vec<usize> = pencil.coords.iter().copied().chain([n]).collect();
+    let (mut sums, mut paths, mut lost) = (Vec::new(), 0, 0);
     for target in [tau, -tau] {
         let path = ParameterPath::segment(vec![Z], vec![target]);
-        let res = track_all(&pencil, &starts, &path, &pencil_tracker)
+        let res = track_all(pencil, &starts, &path, &tracker)
             .map_err(|e| Error::Homotopy(e.to_string()))?;
         paths += res.iter().map(|r| r.attempts).sum::<usize>();
         lost += res.iter().filter(|r| !r.is_success()).count();
@@ -581,15 +622,7 @@ pub fn trace_test<S: System + ?Sized>(
     } else {
         relative_second_difference(&sums[0], &s0, &sums[1])
     };
-    Ok(TraceReport {
-        residual,
-        witnesses: witnesses.len(),
-        paths_tracked: paths,
-        lost,
-        coordinates: coords.to_vec(),
-        symmetries: h.len(),
-        separation: separation(w0, coords, &h),
-    })
+    Ok((residual, paths, lost))
 }
 
 /// `Σ z_I` over the points, for the coordinates `I`.
@@ -1005,10 +1038,14 @@ mod tests {
         );
         assert_eq!(res.monodromy.solutions.len(), 4);
         assert!(res.trace.certifies());
+        // Complete: certified at the early check; incomplete: the slice monodromy goes on
+        // to the last one, and still fails.
+        assert_eq!(res.trace.checks, 1);
         let partial = &res.monodromy.solutions[1..];
         let broken = trace_test(&Toy, &p, partial, &Slice::all(2), &opts).unwrap();
         eprintln!("{broken:?}");
         assert!(!broken.certifies());
+        assert_eq!(broken.checks, 2);
     }
 
     /// The slice and the trace on one coordinate (module docs, §Coordinates): the complete

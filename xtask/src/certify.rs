@@ -102,7 +102,8 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
     .map_err(|e| format!("{}: {e}", file.display()))?;
     println!(
         "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e} ({}; tolerance \
-         {:.0e}), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {:.1} s",
+         {:.0e}), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \
+         checks, {:.1} s",
         file.display(),
         t.coordinates,
         t.symmetries,
@@ -117,6 +118,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         t.separation,
         t.paths_tracked,
         t.lost,
+        t.checks,
         clock.elapsed().as_secs_f64()
     );
     Ok(())

@@ -508,11 +508,17 @@ pub fn run_counts(
         .map_err(|e| e.to_string())?,
     );
     let mut first = true;
-    let ran = counts::run_shard(
+    let finished = if trace {
+        counts::Finished::TraceTested
+    } else {
+        counts::Finished::AnyResult
+    };
+    let ran = counts::run_shard_unless(
         &jobs,
         shard,
         out,
         seed,
+        finished,
         |j, s| {
             let hooks = Hooks {
                 partial: partial_path(j, out),

@@ -162,6 +162,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "seconds": seconds,
             "trace_residual": residual,
             "trace_witnesses": trace.as_ref().map(|t| t.witnesses),
+            "trace_checks": trace.as_ref().map(|t| t.checks),
             "certified": trace.as_ref().map(|t| t.certifies()),
         });
         println!("{obj}");

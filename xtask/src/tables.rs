@@ -54,7 +54,7 @@ pub struct Args {
     seed: u64,
     /// With --counts: certify every count with the trace test (affordable for small counts
     /// only, docs/homotopy.md); without it a count is monodromy's stagnation count, recorded as
-    /// uncertified.
+    /// uncertified. A certifying run redoes the classes whose results have no trace test.
     #[arg(long)]
     trace: bool,
     /// With --counts: stop a class's monodromy after this many consecutive new loops without a

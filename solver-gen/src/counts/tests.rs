@@ -89,6 +89,46 @@ fn shards_partition_the_jobs_and_merge_like_one_run() {
 }
 
 #[test]
+fn a_certifying_run_redoes_only_the_counts_without_a_trace_test() {
+    let jobs = jobs();
+    let dir = tmp("recertify");
+    // Stagnation-only counts for the odd classes, trace-tested ones for the rest.
+    let uncertified = |job: &Job, seed| {
+        let mut o = fake_solve(job, seed)?;
+        if job.class % 2 == 1 {
+            o.certified = false;
+            o.trace_residual = None;
+        }
+        Ok(o)
+    };
+    run_shard(&jobs, Shard::ALL, &dir, 5, uncertified, |_, _, _| {}).unwrap();
+    let odd = jobs.iter().filter(|j| j.class % 2 == 1).count();
+    assert!(odd > 0 && odd < jobs.len());
+    // A count run leaves them all; a certifying one redoes exactly the odd classes.
+    assert_eq!(
+        run_shard(&jobs, Shard::ALL, &dir, 5, fake_solve, |_, _, _| {}).unwrap(),
+        0
+    );
+    let redo = |job: &Job, seed| {
+        assert_eq!(job.class % 2, 1, "a trace-tested class was redone");
+        fake_solve(job, seed)
+    };
+    let ran = run_shard_unless(
+        &jobs,
+        Shard::ALL,
+        &dir,
+        5,
+        Finished::TraceTested,
+        redo,
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert_eq!(ran, odd);
+    let all = read_all(&dir).unwrap();
+    assert!(all.iter().all(|r| r.trace_residual.is_some()));
+}
+
+#[test]
 fn an_interrupted_run_resumes_to_the_same_table() {
     let jobs = jobs();
     let (whole, cut) = (tmp("whole"), tmp("cut"));
