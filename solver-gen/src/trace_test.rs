@@ -417,6 +417,9 @@ pub struct TraceReport {
     /// Pencil runs: 1 when the check after [`EARLY_CHECK_LOOPS`] stagnant slice loops was
     /// linear, 2 when the slice monodromy had to go on to [`SLICE_STAGNATION_LOOPS`].
     pub checks: usize,
+    /// Residuals of the failed rounds of [`solve_certified`] before this test (each followed
+    /// by one more monodromy loop); empty for a single test.
+    pub earlier_residuals: Vec<f64>,
     /// The unknowns `J` the slice and the trace use (module docs, §Coordinates).
     pub coordinates: Vec<usize>,
     /// The elements of the slice's symmetry group under which `W₀` is closed (the subgroup
@@ -545,6 +548,7 @@ pub fn trace_test<S: System + ?Sized>(
                 paths_tracked: paths + wl.result().paths_tracked,
                 lost,
                 checks: checks + 1,
+                earlier_residuals: Vec::new(),
                 coordinates: coords.to_vec(),
                 symmetries: h.len(),
                 separation: separation(w0, coords, &h),
@@ -666,6 +670,7 @@ pub fn solve_certified<S: System + ?Sized>(
     m.run()?;
     let mut extra_paths = 0;
     let mut round = 0;
+    let mut earlier_residuals = Vec::new();
     loop {
         let mut trace = trace_test(
             sys,
@@ -683,8 +688,10 @@ pub fn solve_certified<S: System + ?Sized>(
             let mut monodromy = m.result();
             monodromy.paths_tracked += extra_paths;
             trace.paths_tracked = extra_paths;
+            trace.earlier_residuals = earlier_residuals;
             return Ok(CertifiedSolutions { monodromy, trace });
         }
+        earlier_residuals.push(trace.residual);
         m.add_loop();
         m.saturate()?;
     }

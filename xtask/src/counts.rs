@@ -416,6 +416,23 @@ fn solve(
     } else {
         generate::solve(&form, &opts, trace)?
     };
+    if let Some(t) = &report {
+        eprintln!(
+            "{name}: trace test on unknowns {:?}: residual {:.3e} ({}), {} witnesses, separation \
+             {:.3e}, {} pencil checks, residuals of earlier rounds {:?}",
+            t.coordinates,
+            t.residual,
+            if t.certifies() {
+                "certified"
+            } else {
+                "not certified"
+            },
+            t.witnesses,
+            t.separation,
+            t.checks,
+            t.earlier_residuals
+        );
+    }
     let first = FirstGraph {
         count: result.count(),
         paths: result.paths_tracked,
