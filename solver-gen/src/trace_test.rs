@@ -65,7 +65,7 @@ use crate::monodromy::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use solvers::homotopy::{track, track_all, ParameterPath, PathStatus, Series, System, C64};
+use solvers::homotopy::{track, track_all, Cdd, ParameterPath, PathStatus, Series, System, C64};
 use std::cell::RefCell;
 
 /// Modulus of the pencil value `τ`: large enough that the trace of an incomplete set bends
@@ -251,6 +251,26 @@ impl<S: System + ?Sized> Curve<'_, S> {
         });
     }
 
+    /// Rows `0..n` of the value in double-double through the wrapped system's extended
+    /// evaluation (`false` if it has none), at the parameters `p₀ + λv` rounded to f64:
+    /// exact at `λ = 0` (the pencil's starts `W₀ × {0}`), elsewhere the residual of a curve
+    /// point at parameters within an ulp of `p₀ + λv`.
+    fn rows_extended(&self, z: &[C64], f: &mut [C64]) -> bool {
+        let (n, m) = (self.n(), self.p0.len());
+        let (x, lambda) = (&z[..n], z[n]);
+        SCRATCH.with(|s| {
+            let mut s = s.borrow_mut();
+            if s.len() < m {
+                s.resize(m, Z);
+            }
+            let p = &mut s[..m];
+            for ((pi, &a), &d) in p.iter_mut().zip(&self.p0).zip(&self.v) {
+                *pi = a + d * lambda;
+            }
+            self.sys.evaluate_value_extended(x, p, &mut f[..n])
+        })
+    }
+
     /// Rows `0..n` on power series: `F(x(s); p₀ + λ(s)·v)` through the wrapped system's
     /// series evaluation (`false` if it has none).
     fn series_rows<const L: usize>(
@@ -285,6 +305,13 @@ fn affine(a: &[C64], b: C64, x: &[C64], coords: &[usize]) -> C64 {
     a.iter().zip(coords).map(|(u, &j)| u * x[j]).sum::<C64>() + b
 }
 
+/// `ℓ(x) = Σ_k a_k·x_{J_k} + b` in double-double.
+fn affine_extended(a: &[C64], b: C64, x: &[C64], coords: &[usize]) -> Cdd {
+    a.iter().zip(coords).fold(Cdd::from(b), |acc, (u, &j)| {
+        acc + Cdd::from(*u) * Cdd::from(x[j])
+    })
+}
+
 /// The affine slices `G(x, λ; a, b) = [F(x; p₀ + λv); a·x_J + b]` of `C`, parameters `(a, b)`.
 struct SliceFamily<'a, S: ?Sized> {
     curve: Curve<'a, S>,
@@ -312,6 +339,11 @@ impl<S: System + ?Sized> System for SliceFamily<'_, S> {
         let (n, k) = (self.curve.n(), self.coords.len());
         self.curve.rows(z, f, None);
         f[n] = affine(&q[..k], q[k], z, self.coords);
+    }
+    fn evaluate_value_extended(&self, z: &[C64], q: &[C64], f: &mut [C64]) -> bool {
+        let (n, k) = (self.curve.n(), self.coords.len());
+        f[n] = affine_extended(&q[..k], q[k], z, self.coords).to_c64();
+        self.curve.rows_extended(z, f)
     }
     fn evaluate_dp(&self, z: &[C64], _q: &[C64], dq: &[C64], out: &mut [C64]) {
         let (n, k) = (self.curve.n(), self.coords.len());
@@ -367,6 +399,12 @@ impl<S: System + ?Sized> System for TracePencil<'_, S> {
         let n = self.curve.n();
         self.curve.rows(z, f, None);
         f[n] = z[n] * affine(&self.a, self.b, z, self.coords) - q[0];
+    }
+    fn evaluate_value_extended(&self, z: &[C64], q: &[C64], f: &mut [C64]) -> bool {
+        let n = self.curve.n();
+        let l = affine_extended(&self.a, self.b, z, self.coords);
+        f[n] = (Cdd::from(z[n]) * l - Cdd::from(q[0])).to_c64();
+        self.curve.rows_extended(z, f)
     }
     fn evaluate_dp(&self, _z: &[C64], _q: &[C64], dq: &[C64], out: &mut [C64]) {
         let n = self.curve.n();
@@ -532,14 +570,13 @@ pub fn trace_test<S: System + ?Sized>(
         a: q[..k].to_vec(),
         b: q[k],
     };
-    let tau = C64::from_polar(TRACE_STEP, rng.gen_range(0.0..std::f64::consts::TAU));
     let mut wl = Monodromy::new(&slices, &q, &moved.x, &slice_opts)?;
     let mut paths = 1;
     let last = opts.stagnation_loops.max(SLICE_STAGNATION_LOOPS);
     for (checks, stagnation) in [EARLY_CHECK_LOOPS, last].into_iter().enumerate() {
         wl.run_until(stagnation)?;
         let witnesses = closed_under(&wl.result().solutions, &h, n + 1);
-        let (residual, pencil_paths, lost) = pencil_trace(&pencil, w0, &witnesses, tau, opts)?;
+        let (residual, pencil_paths, lost) = pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
         paths += pencil_paths;
         if residual < TRACE_TOL || stagnation == last || !wl.can_grow() {
             return Ok(TraceReport {
@@ -584,14 +621,21 @@ fn solution_set(points: &[Vec<C64>], n: usize) -> SolutionSet {
     set
 }
 
-/// Tracks `(W₀ × {0}) ∪ W_ℓ` along the pencil `λ·ℓ(x) = t` from `t = 0` to `±τ`; returns
-/// the relative second difference of the trace of `(x_J, λ)` (∞ when a path failed), the
-/// paths tracked and the paths lost.
+/// Pencil runs per check: a run that lost a path, or whose endpoints over `±τ` are not
+/// pairwise distinct, is repeated towards a `τ` of another phase (the trace needs every point
+/// of both fibres; another phase moves the paths away from the branch points of `ψ` the lost
+/// ones passed near).
+pub const PENCIL_ATTEMPTS: usize = 3;
+
+/// Tracks `(W₀ × {0}) ∪ W_ℓ` along the pencil `λ·ℓ(x) = t` from `t = 0` to `±τ`, `|τ|` =
+/// [`TRACE_STEP`], up to [`PENCIL_ATTEMPTS`] times; returns the relative second difference of
+/// the trace of `(x_J, λ)` (∞ when every run lost a path), the paths tracked and the paths
+/// lost by the last run.
 fn pencil_trace<S: System + ?Sized>(
     pencil: &TracePencil<'_, S>,
     w0: &[Vec<C64>],
     witnesses: &[Vec<C64>],
-    tau: C64,
+    rng: &mut ChaCha8Rng,
     opts: &MonodromyOptions,
 ) -> Result<(f64, usize, usize), Error> {
     let n = pencil.curve.n();
@@ -604,29 +648,38 @@ fn pencil_trace<S: System + ?Sized>(
         })
         .chain(witnesses.iter().cloned())
         .collect();
-    // The sums need a bijection between starts and endpoints: no bent re-runs here.
+    // Only the fibres' sums matter, not which start reaches which point: bent re-runs are
+    // allowed, and the endpoints are checked to be distinct instead.
     let tracker = solvers::homotopy::TrackerOptions {
-        rerun_bend: false,
+        rerun_bend: true,
         ..opts.tracker.clone()
     };
     // The traced coordinates: x_J and λ.
     let traced: Vec<usize> = pencil.coords.iter().copied().chain([n]).collect();
-    let (mut sums, mut paths, mut lost) = (Vec::new(), 0, 0);
-    for target in [tau, -tau] {
-        let path = ParameterPath::segment(vec![Z], vec![target]);
-        let res = track_all(pencil, &starts, &path, &tracker)
-            .map_err(|e| Error::Homotopy(e.to_string()))?;
-        paths += res.iter().map(|r| r.attempts).sum::<usize>();
-        lost += res.iter().filter(|r| !r.is_success()).count();
-        sums.push(sum(res.iter().map(|r| r.x.as_slice()), &traced));
-    }
     let s0 = sum(starts.iter().map(|z| z.as_slice()), &traced);
-    let residual = if lost > 0 {
-        f64::INFINITY
-    } else {
-        relative_second_difference(&sums[0], &s0, &sums[1])
-    };
-    Ok((residual, paths, lost))
+    let (mut paths, mut lost) = (0, 0);
+    for _ in 0..PENCIL_ATTEMPTS {
+        let tau = C64::from_polar(TRACE_STEP, rng.gen_range(0.0..std::f64::consts::TAU));
+        let mut sums = Vec::new();
+        lost = 0;
+        for target in [tau, -tau] {
+            let path = ParameterPath::segment(vec![Z], vec![target]);
+            let res = track_all(pencil, &starts, &path, &tracker)
+                .map_err(|e| Error::Homotopy(e.to_string()))?;
+            paths += res.iter().map(|r| r.attempts).sum::<usize>();
+            let mut fibre = SolutionSet::new(n + 1, DEDUP_TOL, 0);
+            lost += res
+                .iter()
+                .filter(|r| !r.is_success() || !fibre.insert(r.x.clone()))
+                .count();
+            sums.push(sum(res.iter().map(|r| r.x.as_slice()), &traced));
+        }
+        if lost == 0 {
+            let residual = relative_second_difference(&sums[0], &s0, &sums[1]);
+            return Ok((residual, paths, 0));
+        }
+    }
+    Ok((f64::INFINITY, paths, lost))
 }
 
 /// `Σ z_I` over the points, for the coordinates `I`.
@@ -657,7 +710,8 @@ pub struct CertifiedSolutions {
     pub trace: TraceReport,
 }
 
-/// Monodromy from `(x₀, p₀)`, then the trace test; while it fails (at most
+/// Monodromy from `(x₀, p₀)`, then the trace test of the larger of its two fibres (the
+/// result is based there, [`MonodromyResult::based_at_larger_fibre`]); while it fails (at most
 /// [`CERTIFY_ROUNDS`] times), add a loop, saturate again and re-test.
 pub fn solve_certified<S: System + ?Sized>(
     sys: &S,
@@ -672,10 +726,13 @@ pub fn solve_certified<S: System + ?Sized>(
     let mut round = 0;
     let mut earlier_residuals = Vec::new();
     loop {
+        // The base may have lost solutions its node holds (MonodromyResult::count): test
+        // the larger fibre, which then becomes the result's base.
+        let fibre = m.result().based_at_larger_fibre();
         let mut trace = trace_test(
             sys,
-            p0,
-            &m.result().solutions,
+            &fibre.parameters,
+            &fibre.solutions,
             slice,
             &MonodromyOptions {
                 seed: opts.seed.wrapping_add(round as u64),
@@ -685,7 +742,7 @@ pub fn solve_certified<S: System + ?Sized>(
         extra_paths += trace.paths_tracked;
         round += 1;
         if trace.certifies() || round >= CERTIFY_ROUNDS || !m.can_grow() {
-            let mut monodromy = m.result();
+            let mut monodromy = fibre;
             monodromy.paths_tracked += extra_paths;
             trace.paths_tracked = extra_paths;
             trace.earlier_residuals = earlier_residuals;
@@ -919,7 +976,7 @@ mod tests {
     /// evaluation, on fguv0's relaxation (interpreted formulation): the constant coefficient
     /// is the value, the `s` coefficient `∂G/∂z·z₁ + ∂G/∂q·q₁`, for both series lengths.
     #[test]
-    fn the_wrappers_series_agree_with_their_values_and_derivatives() {
+    fn the_wrappers_series_and_extended_values_agree_with_their_values_and_derivatives() {
         use crate::formulation::{Formulation, Parametrization};
         let form = Formulation::dropping(
             "fguv0".parse().unwrap(),
@@ -971,6 +1028,8 @@ mod tests {
             sys.evaluate(&z0, &q0, &mut value, &mut jac);
             let mut dq = vec![Z; nz];
             sys.evaluate_dp(&z0, &q0, &q1, &mut dq);
+            let mut extended = vec![Z; nz];
+            assert!(sys.evaluate_value_extended(&z0, &q0, &mut extended));
             let z3: Vec<Series<3>> = z.iter().map(|a| a.truncate::<3>()).collect();
             let q3: Vec<Series<3>> = q.iter().map(|a| a.truncate::<3>()).collect();
             let mut f3 = vec![Series::<3>::default(); nz];
@@ -978,6 +1037,7 @@ mod tests {
             for r in 0..nz {
                 let scale = 1.0 + value[r].norm();
                 assert!((f[r].0[0] - value[r]).norm() < 1e-12 * scale, "row {r}");
+                assert!((extended[r] - value[r]).norm() < 1e-12 * scale, "row {r}");
                 let d: C64 = (0..nz).map(|c| jac[r * nz + c] * z1[c]).sum::<C64>() + dq[r];
                 assert!((f[r].0[1] - d).norm() < 1e-11 * (1.0 + d.norm()), "row {r}");
                 for i in 0..3 {
