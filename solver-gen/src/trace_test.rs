@@ -452,7 +452,7 @@ pub struct TraceReport {
     pub paths_tracked: usize,
     /// Pencil paths that failed (the residual is then ∞).
     pub lost: usize,
-    /// Pencil runs: 1 when the check after [`EARLY_CHECK_LOOPS`] stagnant slice loops was
+    /// Trace checks (each of up to [`PENCIL_ATTEMPTS`] pencil runs): 1 when the check after [`EARLY_CHECK_LOOPS`] stagnant slice loops was
     /// linear, 2 when the slice monodromy had to go on to [`SLICE_STAGNATION_LOOPS`].
     pub checks: usize,
     /// Residuals of the failed rounds of [`solve_certified`] before this test (each followed
