@@ -450,10 +450,11 @@ pub struct TraceReport {
     pub witnesses: usize,
     /// Paths tracked by the test (slice monodromy and pencil).
     pub paths_tracked: usize,
-    /// Pencil paths that failed (the residual is then ∞).
+    /// Pencil paths that the last pencil run lost (the residual is then ∞).
     pub lost: usize,
-    /// Trace checks (each of up to [`PENCIL_ATTEMPTS`] pencil runs): 1 when the check after [`EARLY_CHECK_LOOPS`] stagnant slice loops was
-    /// linear, 2 when the slice monodromy had to go on to [`SLICE_STAGNATION_LOOPS`].
+    /// Trace checks, each of up to [`PENCIL_ATTEMPTS`] pencil runs: 1 when the check after
+    /// [`EARLY_CHECK_LOOPS`] stagnant slice loops was linear, 2 when the slice monodromy had
+    /// to go on to [`SLICE_STAGNATION_LOOPS`].
     pub checks: usize,
     /// Residuals of the failed rounds of [`solve_certified`] before this test (each followed
     /// by one more monodromy loop); empty for a single test.
