@@ -63,8 +63,8 @@ pub const FAILURE_DELTA_FG: f64 = 0.5;
 /// A returned candidate whose `K` is within this relative error of the true one (Frobenius
 /// norm, both scaled to `K₃₃ = 1`) *is* the true `K`: the threshold of the noiseless check of
 /// issue 4 ("every solver returns the true K with relative error ≤ 1e-6"). On the noiseless
-/// runs of sessions 24–25 (docs/evaluation.md: 442 general fguv0 scenes, 16 fguvs and 4 ffuv0
-/// degenerate ones) the closest candidate was at most 4.4e-12 off where the truth was
+/// runs of sessions 24–26 (docs/evaluation.md: 595 general fguv0 scenes, 16 fguvs and 4
+/// ffuv0 degenerate ones) the closest candidate was at most 3.7e-10 off where the truth was
 /// returned and 0.52 off in the one scene where it was not, so the count does not depend on
 /// the exact value.
 pub const TRUE_K_TOL: f64 = 1e-6;
