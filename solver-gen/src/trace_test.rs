@@ -222,6 +222,13 @@ impl<S: System + ?Sized> Curve<'_, S> {
         self.sys.nvars()
     }
 
+    /// The wrapped system's parameters `p₀ + λ·v` at the curve point `λ`.
+    fn parameters(&self, lambda: C64, p: &mut [C64]) {
+        for ((pi, &a), &d) in p.iter_mut().zip(&self.p0).zip(&self.v) {
+            *pi = a + d * lambda;
+        }
+    }
+
     /// Rows `0..n` of the value and of the `(n+1)`-column Jacobian: `[∂F/∂x | ∂F/∂p·v]`.
     fn rows(&self, z: &[C64], f: &mut [C64], jac: Option<&mut [C64]>) {
         let (n, m) = (self.n(), self.p0.len());
@@ -234,9 +241,7 @@ impl<S: System + ?Sized> Curve<'_, S> {
             let (p, rest) = s.split_at_mut(m);
             let (jx, rest) = rest.split_at_mut(n * n);
             let dpv = &mut rest[..n];
-            for ((pi, &a), &d) in p.iter_mut().zip(&self.p0).zip(&self.v) {
-                *pi = a + d * lambda;
-            }
+            self.parameters(lambda, p);
             match jac {
                 Some(jac) => {
                     self.sys.evaluate(x, p, &mut f[..n], jx);
@@ -264,9 +269,7 @@ impl<S: System + ?Sized> Curve<'_, S> {
                 s.resize(m, Z);
             }
             let p = &mut s[..m];
-            for ((pi, &a), &d) in p.iter_mut().zip(&self.p0).zip(&self.v) {
-                *pi = a + d * lambda;
-            }
+            self.parameters(lambda, p);
             self.sys.evaluate_value_extended(x, p, &mut f[..n])
         })
     }
@@ -576,14 +579,15 @@ pub fn trace_test<S: System + ?Sized>(
     let last = opts.stagnation_loops.max(SLICE_STAGNATION_LOOPS);
     for (checks, stagnation) in [EARLY_CHECK_LOOPS, last].into_iter().enumerate() {
         wl.run_until(stagnation)?;
-        let witnesses = closed_under(&wl.result().solutions, &h, n + 1);
+        let searched = wl.result();
+        let witnesses = closed_under(&searched.solutions, &h, n + 1);
         let (residual, pencil_paths, lost) = pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
         paths += pencil_paths;
         if residual < TRACE_TOL || stagnation == last || !wl.can_grow() {
             return Ok(TraceReport {
                 residual,
                 witnesses: witnesses.len(),
-                paths_tracked: paths + wl.result().paths_tracked,
+                paths_tracked: paths + searched.paths_tracked,
                 lost,
                 checks: checks + 1,
                 earlier_residuals: Vec::new(),
