@@ -81,12 +81,24 @@ pub const TRACE_TOL: f64 = 1e-8;
 /// Certification rounds (each adds a monodromy loop when the previous trace test failed).
 pub const CERTIFY_ROUNDS: usize = 3;
 
-/// Stagnation loops of the monodromy that computes `W_ℓ` (at least; more if the caller's
-/// options ask for more). `W_ℓ` has several times as many points as `W₀`, and stopping early
-/// costs a certificate (the residual then stays `O(τ)`), never a wrong one; five is
-/// HomotopyContinuation.jl's `max_loops_no_progress` for the same search. The trace is
-/// checked once before, after [`EARLY_CHECK_LOOPS`].
-pub const SLICE_STAGNATION_LOOPS: usize = 5;
+/// The trace is checked when the monodromy that computes `W_ℓ` has run this many loops
+/// without a new witness, at each level in turn until it is linear; after the last, the test
+/// gives up. A linear trace certifies however `W_ℓ` was found (module docs), so a complete set
+/// found early saves the later loops (each tracks every witness twice); a level whose search
+/// found nothing new since the previous check is not checked again. Stopping early costs a
+/// certificate (the residual stays `O(τ)`), never a wrong one. The levels beyond
+/// HomotopyContinuation.jl's `max_loops_no_progress = 5` are for witnesses that few loops
+/// reach: 1g000 M = 2 on `(g, λ₁₂)` sat at 545 witnesses for more than five loops before the
+/// last three of its 548 came (docs/homotopy.md §Trace test).
+pub const SLICE_CHECK_LOOPS: [usize; 4] = [1, 5, 10, 20];
+
+/// Upper bound on the edges of the monodromy that computes `W_ℓ` (at least; more if the
+/// caller's options allow more). Its stopping rule is [`SLICE_CHECK_LOOPS`]; the bound
+/// only ends a search that never stagnates. `W_ℓ` needs more loops than `W₀` (it is larger,
+/// and the slice family has one parameter per coordinate of `J`): with the monodromy's
+/// [`crate::monodromy::MAX_EDGES`] = 12 the search for 1g000 M = 2 on `(g, λ₁₂)` stopped at
+/// 545 witnesses while still growing (docs/homotopy.md §Trace test).
+pub const SLICE_MAX_EDGES: usize = 64;
 
 /// What the trace test slices and sums (module docs, §Coordinates).
 #[derive(Clone, Debug, PartialEq)]
@@ -97,6 +109,9 @@ pub struct Slice {
     /// the unknowns it negates (a formulation's depth flips,
     /// `Formulation::depth_sign_symmetries`).
     pub flips: Vec<Vec<usize>>,
+    /// Unknowns added to `J`, one at a time and in this order, while `J` does not separate the
+    /// fibre ([`Slice::separating`]); a flip that negates an added unknown leaves the group.
+    pub reserve: Vec<usize>,
 }
 
 impl Slice {
@@ -105,21 +120,77 @@ impl Slice {
         Slice {
             coordinates: (0..n).collect(),
             flips: Vec::new(),
+            reserve: Vec::new(),
         }
     }
 
     /// The slice of a depth formulation: the unknown intrinsics `0..k`, whose poles on the
     /// curve are far fewer than the depths' (which escape wherever a depth of the gauge view's
     /// point vanishes), with the depth flips, which fix them; every unknown when no intrinsic
-    /// is unknown.
+    /// is unknown. In reserve, the depths of the first view, which the flips fix too: two
+    /// views have solutions with equal intrinsics that are not mirror images (the twisted
+    /// pairs: 1g000 M = 2 has separation 0 on `g` alone), which a depth separates.
     pub fn of(form: &crate::formulation::Formulation) -> Self {
         match form.k() {
             0 => Slice::all(form.nvars()),
             k => Slice {
                 coordinates: (0..k).collect(),
                 flips: form.depth_sign_symmetries(),
+                reserve: (0..form.points())
+                    .filter_map(|p| form.depth_index(0, p))
+                    .collect(),
             },
         }
+    }
+
+    /// The slice with `j` added to `J`, without the flips that negate it.
+    fn with_coordinate(&self, j: usize) -> Slice {
+        let mut coordinates = self.coordinates.clone();
+        coordinates.push(j);
+        coordinates.sort_unstable();
+        Slice {
+            coordinates,
+            flips: self
+                .flips
+                .iter()
+                .filter(|f| !f.contains(&j))
+                .cloned()
+                .collect(),
+            reserve: Vec::new(),
+        }
+    }
+
+    /// The group `H` of the flips under which `w0` is closed, and the separation of `w0` in
+    /// `J` modulo `H` ([`TraceReport::separation`]).
+    fn symmetries_and_separation(&self, w0: &[Vec<C64>], n: usize) -> (Vec<Vec<usize>>, f64) {
+        let found = solution_set(w0, n);
+        let h: Vec<Vec<usize>> = self
+            .group()
+            .into_iter()
+            .filter(|s| w0.iter().all(|x| found.find(&flipped(x, s)).is_some()))
+            .collect();
+        let separation = separation(w0, &self.coordinates, &h);
+        (h, separation)
+    }
+
+    /// The first slice of `self`, `self` plus `reserve[0]`, plus `reserve[0..2]`, … whose `J`
+    /// separates `w0` modulo its `H` (separation above [`DEDUP_TOL`]), with that `H` and
+    /// separation; the last one tried if none does. Fewer coordinates first: each added one
+    /// may add poles of `ℓ`, i.e. witnesses.
+    fn separating(&self, w0: &[Vec<C64>], n: usize) -> (Slice, Vec<Vec<usize>>, f64) {
+        let mut slice = Slice {
+            reserve: Vec::new(),
+            ..self.clone()
+        };
+        let (mut h, mut sep) = slice.symmetries_and_separation(w0, n);
+        for &j in &self.reserve {
+            if sep > DEDUP_TOL {
+                break;
+            }
+            slice = slice.with_coordinate(j);
+            (h, sep) = slice.symmetries_and_separation(w0, n);
+        }
+        (slice, h, sep)
     }
 
     /// The non-identity elements of `G`, each as the unknowns it negates.
@@ -149,6 +220,12 @@ impl Slice {
         if c.is_empty() || c.windows(2).any(|w| w[0] >= w[1]) || c[c.len() - 1] >= n {
             return Err(Error::Homotopy(format!(
                 "the trace test's coordinates must be increasing unknown indices below {n}, got {c:?}"
+            )));
+        }
+        if self.reserve.iter().any(|j| *j >= n || c.contains(j)) {
+            return Err(Error::Homotopy(format!(
+                "the trace test's reserve must be unknowns below {n} outside {c:?}, got {:?}",
+                self.reserve
             )));
         }
         if self
@@ -455,14 +532,19 @@ pub struct TraceReport {
     pub paths_tracked: usize,
     /// Pencil paths that the last pencil run lost (the residual is then ∞).
     pub lost: usize,
-    /// Trace checks, each of up to [`PENCIL_ATTEMPTS`] pencil runs: 1 when the check after
-    /// [`EARLY_CHECK_LOOPS`] stagnant slice loops was linear, 2 when the slice monodromy had
-    /// to go on to [`SLICE_STAGNATION_LOOPS`].
+    /// Trace checks, each of up to [`PENCIL_ATTEMPTS`] pencil runs: one per level of
+    /// [`SLICE_CHECK_LOOPS`] up to `stagnant_loops` at which the slice search had found new
+    /// witnesses; 0 when no slice separates the fibre (the test then tracks nothing, and the
+    /// residual is ∞).
     pub checks: usize,
+    /// The level of [`SLICE_CHECK_LOOPS`] the slice search stopped at: loops without a new
+    /// witness before the last check (0 when nothing was tracked).
+    pub stagnant_loops: usize,
     /// Residuals of the failed rounds of [`solve_certified`] before this test (each followed
     /// by one more monodromy loop); empty for a single test.
     pub earlier_residuals: Vec<f64>,
-    /// The unknowns `J` the slice and the trace use (module docs, §Coordinates).
+    /// The unknowns `J` the slice and the trace use (module docs, §Coordinates): the slice's
+    /// own, plus as many of its reserve as separating the fibre took.
     pub coordinates: Vec<usize>,
     /// The elements of the slice's symmetry group under which `W₀` is closed (the subgroup
     /// `H`, identity not counted); `W_ℓ` was closed under them before the pencil.
@@ -522,15 +604,26 @@ pub fn trace_test<S: System + ?Sized>(
         .first()
         .ok_or_else(|| Error::Homotopy("the trace test needs at least one solution".into()))?;
     slice.check(n)?;
-    let coords = &slice.coordinates[..];
-    let k = coords.len();
     // H: the symmetries under which the found fibre is closed.
-    let found = solution_set(w0, n);
-    let h: Vec<Vec<usize>> = slice
-        .group()
-        .into_iter()
-        .filter(|s| w0.iter().all(|x| found.find(&flipped(x, s)).is_some()))
-        .collect();
+    let (slice, h, separation) = slice.separating(w0, n);
+    let coords = &slice.coordinates[..];
+    let report = |residual, witnesses, paths_tracked, lost, checks| TraceReport {
+        residual,
+        witnesses,
+        paths_tracked,
+        lost,
+        checks,
+        stagnant_loops: 0,
+        earlier_residuals: Vec::new(),
+        coordinates: coords.to_vec(),
+        symmetries: h.len(),
+        separation,
+    };
+    if separation <= DEDUP_TOL {
+        // No trace in these coordinates can certify (TraceReport::separation).
+        return Ok(report(f64::INFINITY, 0, 0, 0, 0));
+    }
+    let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
     let v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
     let curve = || Curve {
@@ -566,6 +659,7 @@ pub fn trace_test<S: System + ?Sized>(
         seed: opts.seed ^ 0x0051_1ce5,
         node_sampler: None,
         checkpoint: None,
+        max_edges: opts.max_edges.max(SLICE_MAX_EDGES),
         ..opts.clone()
     };
     let pencil = TracePencil {
@@ -576,35 +670,30 @@ pub fn trace_test<S: System + ?Sized>(
     };
     let mut wl = Monodromy::new(&slices, &q, &moved.x, &slice_opts)?;
     let mut paths = 1;
-    let last = opts.stagnation_loops.max(SLICE_STAGNATION_LOOPS);
-    for (checks, stagnation) in [EARLY_CHECK_LOOPS, last].into_iter().enumerate() {
+    let mut checks = 0;
+    // The witnesses, residual and lost paths of the last check.
+    let mut checked: Option<(usize, f64, usize)> = None;
+    for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate() {
         wl.run_until(stagnation)?;
         let searched = wl.result();
         let witnesses = closed_under(&searched.solutions, &h, n + 1);
-        let (residual, pencil_paths, lost) = pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
-        paths += pencil_paths;
-        if residual < TRACE_TOL || stagnation == last || !wl.can_grow() {
-            return Ok(TraceReport {
-                residual,
-                witnesses: witnesses.len(),
-                paths_tracked: paths + searched.paths_tracked,
-                lost,
-                checks: checks + 1,
-                earlier_residuals: Vec::new(),
-                coordinates: coords.to_vec(),
-                symmetries: h.len(),
-                separation: separation(w0, coords, &h),
-            });
+        // The witnesses only grow, so an unchanged count is an unchanged set.
+        if checked.is_none_or(|(e, ..)| e != witnesses.len()) {
+            let (residual, pencil_paths, lost) =
+                pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
+            paths += pencil_paths;
+            checks += 1;
+            checked = Some((witnesses.len(), residual, lost));
+        }
+        let (e, residual, lost) = checked.expect("checked above");
+        if residual < TRACE_TOL || level + 1 == SLICE_CHECK_LOOPS.len() || !wl.can_grow() {
+            let mut r = report(residual, e, paths + searched.paths_tracked, lost, checks);
+            r.stagnant_loops = stagnation;
+            return Ok(r);
         }
     }
-    unreachable!("the last check returns")
+    unreachable!("the last level returns")
 }
-
-/// The slice monodromy stops after this many loops without a new witness for a first trace
-/// check. A linear trace certifies whatever way `W_ℓ` was found (module docs), so a complete
-/// set found early saves the remaining [`SLICE_STAGNATION_LOOPS`] − 1 loops (each tracks every
-/// witness twice); an incomplete one costs one more pencil (`2(D + e)` paths).
-pub const EARLY_CHECK_LOOPS: usize = 1;
 
 /// `W_ℓ` closed under `H` (σ fixes `x_J` and `λ`, so it maps slice points to slice points).
 fn closed_under(wl: &[Vec<C64>], h: &[Vec<usize>], n: usize) -> Vec<Vec<C64>> {
@@ -746,7 +835,10 @@ pub fn solve_certified<S: System + ?Sized>(
         )?;
         extra_paths += trace.paths_tracked;
         round += 1;
-        if trace.certifies() || round >= CERTIFY_ROUNDS || !m.can_grow() {
+        // More solutions cannot raise a separation (a minimum over pairs): a fibre that no
+        // slice separates ends the rounds.
+        let separates = trace.separation > DEDUP_TOL;
+        if trace.certifies() || !separates || round >= CERTIFY_ROUNDS || !m.can_grow() {
             let mut monodromy = fibre;
             monodromy.paths_tracked += extra_paths;
             trace.paths_tracked = extra_paths;
@@ -1056,7 +1148,41 @@ mod tests {
         Slice {
             coordinates: coordinates.to_vec(),
             flips: Vec::new(),
+            reserve: Vec::new(),
         }
+    }
+
+    /// A fibre with two points of equal `x_J` that no flip relates takes the reserve
+    /// coordinate (and loses the flips that negate it); one whose equal pair is a mirror image
+    /// keeps `J` and its flip.
+    #[test]
+    fn the_slice_takes_its_reserve_only_when_j_does_not_separate_the_fibre() {
+        let c = |v: &[f64]| v.iter().map(|&a| C64::new(a, 0.3 * a)).collect::<Vec<_>>();
+        let slice = Slice {
+            coordinates: vec![0],
+            flips: vec![vec![2]],
+            reserve: vec![1, 2],
+        };
+        // (1, 2, 3) and (1, 5, −3): equal x₀, and neither is the other with x₂ negated.
+        let twisted = [c(&[1.0, 2.0, 3.0]), c(&[1.0, 5.0, -3.0])];
+        let (s, h, sep) = slice.separating(&twisted, 3);
+        assert_eq!(
+            (s.coordinates, s.flips, h.len()),
+            (vec![0, 1], vec![vec![2]], 0)
+        );
+        // ‖x_J − y_J‖_∞ / max(1, ‖y_J‖_∞) = 3·|1 + 0.3i| / (5·|1 + 0.3i|).
+        assert!((sep - 0.6).abs() < 1e-12, "{sep}");
+        // (1, 2, 3) and (1, 2, −3): equal x₀ and mirror images under the flip of x₂.
+        let mirrors = [c(&[1.0, 2.0, 3.0]), c(&[1.0, 2.0, -3.0])];
+        let (s, h, sep) = slice.separating(&mirrors, 3);
+        assert_eq!((s.coordinates, h.len()), (vec![0], 1));
+        assert_eq!(sep, f64::INFINITY);
+        // Two points equal up to rounding in every coordinate: the whole reserve is tried, and
+        // the last slice, which does not separate them either, is returned.
+        let equal = [c(&[1.0, 2.0, 3.0]), c(&[1.0, 2.0, 3.0 + 1e-14])];
+        let (s, _, sep) = slice.separating(&equal, 3);
+        assert_eq!((s.coordinates, s.flips.len()), (vec![0, 1, 2], 0));
+        assert!(sep <= DEDUP_TOL);
     }
 
     /// The elements of the group generated by two disjoint flips and by two overlapping ones.
@@ -1066,6 +1192,7 @@ mod tests {
             let mut e: Vec<Vec<usize>> = Slice {
                 coordinates: vec![0],
                 flips,
+                reserve: Vec::new(),
             }
             .group()
             .into_iter()
@@ -1110,14 +1237,18 @@ mod tests {
         );
         assert_eq!(res.monodromy.solutions.len(), 4);
         assert!(res.trace.certifies());
-        // Complete: certified at the early check; incomplete: the slice monodromy goes on
-        // to the last one, and still fails.
-        assert_eq!(res.trace.checks, 1);
+        // Complete: certified at the first check; incomplete: the slice monodromy goes on
+        // to the last level, and still fails.
+        assert_eq!(
+            (res.trace.checks, res.trace.stagnant_loops),
+            (1, SLICE_CHECK_LOOPS[0])
+        );
         let partial = &res.monodromy.solutions[1..];
         let broken = trace_test(&Toy, &p, partial, &Slice::all(2), &opts).unwrap();
         eprintln!("{broken:?}");
         assert!(!broken.certifies());
-        assert_eq!(broken.checks, 2);
+        assert_eq!(broken.stagnant_loops, SLICE_CHECK_LOOPS[3]);
+        assert!(broken.checks >= 1);
     }
 
     /// The slice and the trace on one coordinate (module docs, §Coordinates): the complete
@@ -1157,6 +1288,7 @@ mod tests {
         let flip_on_j = Slice {
             coordinates: vec![0],
             flips: vec![vec![0]],
+            reserve: Vec::new(),
         };
         assert!(trace_test(&Toy, &p, w0, &flip_on_j, &opts).is_err());
     }

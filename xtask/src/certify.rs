@@ -103,7 +103,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
     println!(
         "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e} ({}; tolerance \
          {:.0e}), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \
-         checks, {:.1} s",
+         checks, {} stagnant slice loops, {:.1} s",
         file.display(),
         t.coordinates,
         t.symmetries,
@@ -119,6 +119,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         t.paths_tracked,
         t.lost,
         t.checks,
+        t.stagnant_loops,
         clock.elapsed().as_secs_f64()
     );
     Ok(())

@@ -419,7 +419,7 @@ fn solve(
     if let Some(t) = &report {
         eprintln!(
             "{name}: trace test on unknowns {:?}: residual {:.3e} ({}), {} witnesses, separation \
-             {:.3e}, {} pencil checks, residuals of earlier rounds {:?}",
+             {:.3e}, {} pencil checks, {} stagnant slice loops, residuals of earlier rounds {:?}",
             t.coordinates,
             t.residual,
             if t.certifies() {
@@ -430,6 +430,7 @@ fn solve(
             t.witnesses,
             t.separation,
             t.checks,
+            t.stagnant_loops,
             t.earlier_residuals
         );
     }

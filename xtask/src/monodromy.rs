@@ -163,6 +163,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "trace_residual": residual,
             "trace_witnesses": trace.as_ref().map(|t| t.witnesses),
             "trace_checks": trace.as_ref().map(|t| t.checks),
+            "trace_stagnant_loops": trace.as_ref().map(|t| t.stagnant_loops),
             "certified": trace.as_ref().map(|t| t.certifies()),
         });
         println!("{obj}");
