@@ -348,6 +348,9 @@ pub enum Finished {
     /// The classes whose result went through the trace test, passed or not (a certifying
     /// run redoes the stagnation-only counts and keeps the rest).
     TraceTested,
+    /// The classes whose count is certified (a certifying run that also retries the failed
+    /// trace tests, after a change to the test or with more effort).
+    Certified,
 }
 
 impl Finished {
@@ -355,6 +358,7 @@ impl Finished {
         match self {
             Finished::AnyResult => true,
             Finished::TraceTested => result.trace_residual.is_some(),
+            Finished::Certified => result.certified,
         }
     }
 }

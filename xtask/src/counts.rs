@@ -504,15 +504,18 @@ fn proven(form: &Formulation, result: &MonodromyResult) -> u64 {
     certify_fibre(form, p, x).distinct as u64
 }
 
-/// Runs shard `shard` of the selected jobs into `out`.
+/// Runs shard `shard` of the selected jobs into `out`: certified by the trace test when
+/// `certify` says which existing results a certifying run keeps, plain counts when it is
+/// `None` (every existing result is kept).
 pub fn run_counts(
     sel: &Selection,
     shard: Shard,
     out: &Path,
     seed: u64,
-    trace: bool,
+    certify: Option<counts::Finished>,
     stagnation_loops: usize,
 ) -> Result<(), String> {
+    let trace = certify.is_some();
     let jobs = jobs(sel)?;
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
@@ -526,11 +529,7 @@ pub fn run_counts(
         .map_err(|e| e.to_string())?,
     );
     let mut first = true;
-    let finished = if trace {
-        counts::Finished::TraceTested
-    } else {
-        counts::Finished::AnyResult
-    };
+    let finished = certify.unwrap_or(counts::Finished::AnyResult);
     let ran = counts::run_shard_unless(
         &jobs,
         shard,

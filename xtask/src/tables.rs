@@ -57,6 +57,10 @@ pub struct Args {
     /// uncertified. A certifying run redoes the classes whose results have no trace test.
     #[arg(long)]
     trace: bool,
+    /// With --counts --trace: also redo the classes whose trace test failed (after a change
+    /// to the test, or to try another seed's luck); certified classes are kept.
+    #[arg(long, requires = "trace")]
+    retry_uncertified: bool,
     /// With --counts: stop a class's monodromy after this many consecutive new loops without a
     /// new solution (recorded in each result file; `solver_gen::counts::COUNTS_STAGNATION_LOOPS`,
     /// docs/tables/README.md).
@@ -96,7 +100,11 @@ pub fn run(args: Args) -> Result<(), String> {
             args.shard,
             &args.out,
             args.seed,
-            args.trace,
+            match (args.trace, args.retry_uncertified) {
+                (false, _) => None,
+                (true, false) => Some(solver_gen::counts::Finished::TraceTested),
+                (true, true) => Some(solver_gen::counts::Finished::Certified),
+            },
             args.stagnation_loops,
         );
     }

@@ -89,7 +89,7 @@ fn shards_partition_the_jobs_and_merge_like_one_run() {
 }
 
 #[test]
-fn a_certifying_run_redoes_only_the_counts_without_a_trace_test() {
+fn a_certifying_run_redoes_only_the_counts_without_a_trace_test_unless_told_to_retry() {
     let jobs = jobs();
     let dir = tmp("recertify");
     // Stagnation-only counts for the odd classes, trace-tested ones for the rest.
@@ -126,6 +126,29 @@ fn a_certifying_run_redoes_only_the_counts_without_a_trace_test() {
     assert_eq!(ran, odd);
     let all = read_all(&dir).unwrap();
     assert!(all.iter().all(|r| r.trace_residual.is_some()));
+    // Failed trace tests (residual recorded, not certified) are kept by a certifying run
+    // and redone by one that retries them.
+    let failed = |job: &Job, seed| {
+        let mut o = fake_solve(job, seed)?;
+        if job.class % 3 == 0 {
+            o.certified = false;
+            o.trace_residual = Some(1e-3);
+        }
+        Ok(o)
+    };
+    std::fs::remove_dir_all(&dir).unwrap();
+    run_shard(&jobs, Shard::ALL, &dir, 5, failed, |_, _, _| {}).unwrap();
+    let third = jobs.iter().filter(|j| j.class % 3 == 0).count();
+    let retried = |job: &Job, seed| {
+        assert_eq!(job.class % 3, 0, "a certified class was redone");
+        fake_solve(job, seed)
+    };
+    let unless = |finished, solve: &dyn Fn(&Job, u64) -> Result<Outcome, String>| {
+        run_shard_unless(&jobs, Shard::ALL, &dir, 5, finished, solve, |_, _, _| {}).unwrap()
+    };
+    assert_eq!(unless(Finished::TraceTested, &retried), 0);
+    assert_eq!(unless(Finished::Certified, &retried), third);
+    assert!(read_all(&dir).unwrap().iter().all(|r| r.certified));
 }
 
 #[test]
