@@ -130,7 +130,7 @@ fn a_certifying_run_redoes_only_the_counts_without_a_trace_test_unless_told_to_r
     // and redone by one that retries them.
     let failed = |job: &Job, seed| {
         let mut o = fake_solve(job, seed)?;
-        if job.class % 3 == 0 {
+        if job.class.is_multiple_of(3) {
             o.certified = false;
             o.trace_residual = Some(1e-3);
         }
@@ -138,9 +138,9 @@ fn a_certifying_run_redoes_only_the_counts_without_a_trace_test_unless_told_to_r
     };
     std::fs::remove_dir_all(&dir).unwrap();
     run_shard(&jobs, Shard::ALL, &dir, 5, failed, |_, _, _| {}).unwrap();
-    let third = jobs.iter().filter(|j| j.class % 3 == 0).count();
+    let third = jobs.iter().filter(|j| j.class.is_multiple_of(3)).count();
     let retried = |job: &Job, seed| {
-        assert_eq!(job.class % 3, 0, "a certified class was redone");
+        assert!(job.class.is_multiple_of(3), "a certified class was redone");
         fake_solve(job, seed)
     };
     let unless = |finished, solve: &dyn Fn(&Job, u64) -> Result<Outcome, String>| {
