@@ -74,9 +74,13 @@ use std::cell::RefCell;
 pub const TRACE_STEP: f64 = 0.1;
 
 /// A relative trace residual below this certifies completeness. Complete sets give residuals
-/// of `(D + e)·ε·κ` (around 1e-12 for thousands of well-conditioned points); an incomplete set
-/// gives `O(τ) ≈ 1e-3` or more (measured in docs/homotopy.md).
-pub const TRACE_TOL: f64 = 1e-8;
+/// of `(D + e)·ε·κ`: at most 8.7e-11 (11000 M = 2) in the certificates of
+/// docs/tables/results, with up to 2 824 witnesses. An incomplete set gives `O(τ)`, mostly
+/// 1e-3 or more, but a missing point whose pencil path is nearly straight adds little: sets
+/// one witness short gave 4.5e-7 and 2.1e-6, and a 1100s M = 2 set of 894 witnesses gave
+/// 7.2e-9 where another run found 899 (session 27). So the bound is 1e-9, above the rounding
+/// seen and below that case; it was 1e-8 until session 27.
+pub const TRACE_TOL: f64 = 1e-9;
 
 /// Certification rounds (each adds a monodromy loop when the previous trace test failed).
 pub const CERTIFY_ROUNDS: usize = 3;
