@@ -652,7 +652,9 @@ where
             let prior = row.prior.prior();
             let key = (row.table, prior.to_string(), row.views);
             // Every result gives a count; only certified ones count as done, and a row with an
-            // uncertified count says so in `agree`.
+            // uncertified count says so in `agree`. With consistent data the classes share
+            // their solutions, so one certified class certifies the row's count (and classes
+            // that disagree with it refute the row).
             let all: &[ClassResult] = by_row.get(&key).map(Vec::as_slice).unwrap_or(&[]);
             let certified = all.iter().filter(|r| r.certified).count();
             let (classes, balanced) = classes_of(&row);
@@ -679,7 +681,11 @@ where
                     (published_min, published_max),
                 )
             }
-            .uncertified_if(certified < all.len());
+            .uncertified_if(if shared {
+                certified == 0
+            } else {
+                certified < all.len()
+            });
             MergedRow {
                 row,
                 points: sizes.map(|s| s.points),

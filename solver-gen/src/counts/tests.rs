@@ -241,10 +241,18 @@ fn uncertified_counts_are_shown_but_not_done() {
     };
     run_shard(&jobs, Shard::ALL, &dir, 5, unsure, |_, _, _| {}).unwrap();
     let merged = merge(&dir, classes_of).unwrap();
+    // fgu00 (Table 4, no consistent data): its one uncertified class makes the row's count
+    // uncertified.
+    let fgu00 = jobs.iter().find(|j| j.row.table == 4).unwrap().row;
+    let fgu00 = merged.iter().find(|r| r.row == fgu00).unwrap();
+    assert_eq!((fgu00.classes_done, fgu00.classes), (7, 8));
+    assert!(fgu00.min.is_some());
+    assert_eq!(fgu00.agree.to_string(), "no-uncertified");
+    // fguv0 (consistent data): its certified classes disagree with each other, which refutes
+    // the row whatever the uncertified one says.
     let fguv0 = merged.iter().find(|r| r.row == jobs[0].row).unwrap();
     assert_eq!((fguv0.classes_done, fguv0.classes), (2, 3));
-    assert!(fguv0.min.is_some());
-    assert_eq!(fguv0.agree.to_string(), "no-uncertified");
+    assert_eq!(fguv0.agree.to_string(), "no");
 }
 
 fn merged_row(table: u8, prior: &str, views: usize, ours: Option<u64>) -> MergedRow {
@@ -331,10 +339,22 @@ fn one_class_stands_for_a_row_with_consistent_data() {
     let merged = merge(&dir, classes_of).unwrap();
     let row = merged.iter().find(|r| r.row == fgu00[0].row).unwrap();
     assert_eq!(row.agree, Agreement::Pending);
-    // A second fguv0 class with another count: the row disagrees.
+    // A second fguv0 class with the same count, certified: it certifies the row's count.
     let second: Vec<Job> = jobs().into_iter().skip(1).take(1).collect();
-    run_shard(&second, Shard::ALL, &dir, 5, fake_solve, |_, _, _| {}).unwrap();
+    let certified = |job: &Job, seed| {
+        fake_solve(job, seed).map(|o| Outcome {
+            solutions: 2313,
+            ..o
+        })
+    };
+    run_shard(&second, Shard::ALL, &dir, 5, certified, |_, _, _| {}).unwrap();
     let merged = merge(&dir, classes_of).unwrap();
     let fguv0 = merged.iter().find(|r| r.row == first[0].row).unwrap();
-    assert_eq!(fguv0.agree.to_string(), "no-uncertified");
+    assert_eq!((fguv0.agree.to_string(), fguv0.classes_done), ("yes".into(), 1));
+    // A third fguv0 class with another count: the row disagrees.
+    let third: Vec<Job> = jobs().into_iter().skip(2).take(1).collect();
+    run_shard(&third, Shard::ALL, &dir, 5, fake_solve, |_, _, _| {}).unwrap();
+    let merged = merge(&dir, classes_of).unwrap();
+    let fguv0 = merged.iter().find(|r| r.row == first[0].row).unwrap();
+    assert_eq!(fguv0.agree.to_string(), "no");
 }
