@@ -350,7 +350,10 @@ fn one_class_stands_for_a_row_with_consistent_data() {
     run_shard(&second, Shard::ALL, &dir, 5, certified, |_, _, _| {}).unwrap();
     let merged = merge(&dir, classes_of).unwrap();
     let fguv0 = merged.iter().find(|r| r.row == first[0].row).unwrap();
-    assert_eq!((fguv0.agree.to_string(), fguv0.classes_done), ("yes".into(), 1));
+    assert_eq!(
+        (fguv0.agree.to_string(), fguv0.classes_done),
+        ("yes".into(), 1)
+    );
     // A third fguv0 class with another count: the row disagrees.
     let third: Vec<Job> = jobs().into_iter().skip(2).take(1).collect();
     run_shard(&third, Shard::ALL, &dir, 5, fake_solve, |_, _, _| {}).unwrap();
