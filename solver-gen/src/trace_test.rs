@@ -563,7 +563,13 @@ pub struct TraceReport {
 
 impl TraceReport {
     pub fn certifies(&self) -> bool {
-        self.residual < TRACE_TOL && self.separation > DEDUP_TOL
+        self.residual < TRACE_TOL && self.separates()
+    }
+
+    /// Whether `x_J` separates the fibre modulo `H` ([`TraceReport::separation`]), without
+    /// which no residual certifies.
+    pub fn separates(&self) -> bool {
+        self.separation > DEDUP_TOL
     }
 }
 
@@ -611,13 +617,13 @@ pub fn trace_test<S: System + ?Sized>(
     // H: the symmetries under which the found fibre is closed.
     let (slice, h, separation) = slice.separating(w0, n);
     let coords = &slice.coordinates[..];
-    let report = |residual, witnesses, paths_tracked, lost, checks| TraceReport {
+    let report = |residual, witnesses, paths_tracked, lost, checks, stagnant_loops| TraceReport {
         residual,
         witnesses,
         paths_tracked,
         lost,
         checks,
-        stagnant_loops: 0,
+        stagnant_loops,
         earlier_residuals: Vec::new(),
         coordinates: coords.to_vec(),
         symmetries: h.len(),
@@ -625,7 +631,7 @@ pub fn trace_test<S: System + ?Sized>(
     };
     if separation <= DEDUP_TOL {
         // No trace in these coordinates can certify (TraceReport::separation).
-        return Ok(report(f64::INFINITY, 0, 0, 0, 0));
+        return Ok(report(f64::INFINITY, 0, 0, 0, 0, 0));
     }
     let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
@@ -691,9 +697,8 @@ pub fn trace_test<S: System + ?Sized>(
         }
         let (e, residual, lost) = checked.expect("checked above");
         if residual < TRACE_TOL || level + 1 == SLICE_CHECK_LOOPS.len() || !wl.can_grow() {
-            let mut r = report(residual, e, paths + searched.paths_tracked, lost, checks);
-            r.stagnant_loops = stagnation;
-            return Ok(r);
+            let paths = paths + searched.paths_tracked;
+            return Ok(report(residual, e, paths, lost, checks, stagnation));
         }
     }
     unreachable!("the last level returns")
@@ -841,8 +846,7 @@ pub fn solve_certified<S: System + ?Sized>(
         round += 1;
         // More solutions cannot raise a separation (a minimum over pairs): a fibre that no
         // slice separates ends the rounds.
-        let separates = trace.separation > DEDUP_TOL;
-        if trace.certifies() || !separates || round >= CERTIFY_ROUNDS || !m.can_grow() {
+        if trace.certifies() || !trace.separates() || round >= CERTIFY_ROUNDS || !m.can_grow() {
             let mut monodromy = fibre;
             monodromy.paths_tracked += extra_paths;
             trace.paths_tracked = extra_paths;
