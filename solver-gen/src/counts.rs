@@ -149,6 +149,9 @@ pub struct Outcome {
     pub certified: bool,
     /// Residual of the trace test, `None` when it did not run.
     pub trace_residual: Option<f64>,
+    /// Its residual at the wide step (`trace_test::WIDE_TRACE_STEP`), `None` when it did not
+    /// run.
+    pub trace_residual_wide: Option<f64>,
     pub paths_tracked: u64,
     /// Paths that did not end in a regular solution.
     pub failed_paths: u64,
@@ -214,6 +217,11 @@ pub struct ClassResult {
     pub solutions: u64,
     pub certified: bool,
     pub trace_residual: Option<f64>,
+    /// The trace residual at the wide step (`trace_test::WIDE_TRACE_STEP`); `None` when the
+    /// test did not run, and in files written before session 28, whose certificates rest on
+    /// `trace_residual` alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trace_residual_wide: Option<f64>,
     pub paths_tracked: u64,
     /// The stopping rule of an uncertified count (`None` in files written before it was
     /// recorded, which used `monodromy::STAGNATION_LOOPS` = 2).
@@ -436,6 +444,7 @@ where
             solutions: outcome.solutions,
             certified: outcome.certified,
             trace_residual: outcome.trace_residual,
+            trace_residual_wide: outcome.trace_residual_wide,
             paths_tracked: outcome.paths_tracked,
             stagnation_loops: Some(outcome.stagnation_loops),
             failed_paths: Some(outcome.failed_paths),

@@ -73,6 +73,16 @@ use std::cell::RefCell;
 /// the `2(D + e)` paths stay short.
 pub const TRACE_STEP: f64 = 0.1;
 
+/// The second modulus of `τ`, `4·`[`TRACE_STEP`], of the scaling check ([`linear_trace`],
+/// docs/homotopy.md §The τ-scaling check). A missing point makes the relative residual grow
+/// like `|τ|` (second difference `O(τ²)` over a linear part `O(τ)`), rounding makes it shrink
+/// like `1/|τ|` (a second difference of fixed size over the same linear part); so the residual
+/// at the wider step is about four times the narrow one for an incomplete set and a quarter of
+/// it for a complete one (at the floor `~ε`, where the linear part is below 1, about equal). Measured on 1g000 M = 2 (`|τ|` = 0.025 … 0.4): 548 witnesses, 3.1e-13
+/// … 2.5e-14; 545 witnesses, 5.3e-5 … 7.4e-4; the 1100s M = 2 set of 894 witnesses, 1.3e-9 …
+/// 2.9e-8, incomplete.
+pub const WIDE_TRACE_STEP: f64 = 4.0 * TRACE_STEP;
+
 /// A relative trace residual below this certifies completeness. Complete sets give residuals
 /// of `(D + e)·ε·κ`: at most 8.7e-11 (11000 M = 2) in the certificates of
 /// docs/tables/results, with up to 2 824 witnesses. An incomplete set gives `O(τ)`, mostly
@@ -81,6 +91,15 @@ pub const TRACE_STEP: f64 = 0.1;
 /// 7.2e-9 where another run found 899 (session 27). So the bound is 1e-9, above the rounding
 /// seen and below that case; it was 1e-8 until session 27.
 pub const TRACE_TOL: f64 = 1e-9;
+
+/// Whether trace residuals at [`TRACE_STEP`] (`narrow`) and [`WIDE_TRACE_STEP`] (`wide`)
+/// certify: both below [`TRACE_TOL`]. A missing point's part of the residual grows like `|τ|`,
+/// so the wide step sees it four times larger: with both bounds it is below `TRACE_TOL/4` at
+/// the narrow step, whatever the rounding does (which shrinks like `1/|τ|` where the linear
+/// part of the trace exceeds 1, and stays at the floor `~ε` where it does not).
+pub fn linear_trace(narrow: f64, wide: f64) -> bool {
+    narrow < TRACE_TOL && wide < TRACE_TOL
+}
 
 /// Certification rounds (each adds a monodromy loop when the previous trace test failed).
 pub const CERTIFY_ROUNDS: usize = 3;
@@ -528,8 +547,12 @@ impl<S: ?Sized> TracePencil<'_, S> {
 /// Outcome of a trace test.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceReport {
-    /// The relative trace residual `r` (∞ if paths were lost).
+    /// The relative trace residual `r` at `|τ|` = [`TRACE_STEP`] (∞ if paths were lost).
     pub residual: f64,
+    /// The same at `|τ|` = [`WIDE_TRACE_STEP`], same phase (∞ if paths were lost): below
+    /// `residual` when rounding dominates it, about four times it for an incomplete set
+    /// (both must be below [`TRACE_TOL`], [`linear_trace`]).
+    pub wide_residual: f64,
     /// `e = |W_ℓ|`, the additional witnesses.
     pub witnesses: usize,
     /// Paths tracked by the test (slice monodromy and pencil).
@@ -563,7 +586,7 @@ pub struct TraceReport {
 
 impl TraceReport {
     pub fn certifies(&self) -> bool {
-        self.residual < TRACE_TOL && self.separates()
+        linear_trace(self.residual, self.wide_residual) && self.separates()
     }
 
     /// Whether `x_J` separates the fibre modulo `H` ([`TraceReport::separation`]), without
@@ -617,8 +640,14 @@ pub fn trace_test<S: System + ?Sized>(
     // H: the symmetries under which the found fibre is closed.
     let (slice, h, separation) = slice.separating(w0, n);
     let coords = &slice.coordinates[..];
-    let report = |residual, witnesses, paths_tracked, lost, checks, stagnant_loops| TraceReport {
+    let report = |[residual, wide_residual]: [f64; 2],
+                  witnesses,
+                  paths_tracked,
+                  lost,
+                  checks,
+                  stagnant_loops| TraceReport {
         residual,
+        wide_residual,
         witnesses,
         paths_tracked,
         lost,
@@ -631,7 +660,7 @@ pub fn trace_test<S: System + ?Sized>(
     };
     if separation <= DEDUP_TOL {
         // No trace in these coordinates can certify (TraceReport::separation).
-        return Ok(report(f64::INFINITY, 0, 0, 0, 0, 0));
+        return Ok(report([f64::INFINITY; 2], 0, 0, 0, 0, 0));
     }
     let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
@@ -682,23 +711,26 @@ pub fn trace_test<S: System + ?Sized>(
     let mut paths = 1;
     let mut checks = 0;
     // The witnesses, residual and lost paths of the last check.
-    let mut checked: Option<(usize, f64, usize)> = None;
+    let mut checked: Option<(usize, [f64; 2], usize)> = None;
     for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate() {
         wl.run_until(stagnation)?;
         let searched = wl.result();
         let witnesses = closed_under(&searched.solutions, &h, n + 1);
         // The witnesses only grow, so an unchanged count is an unchanged set.
         if checked.is_none_or(|(e, ..)| e != witnesses.len()) {
-            let (residual, pencil_paths, lost) =
+            let (residuals, pencil_paths, lost) =
                 pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
             paths += pencil_paths;
             checks += 1;
-            checked = Some((witnesses.len(), residual, lost));
+            checked = Some((witnesses.len(), residuals, lost));
         }
-        let (e, residual, lost) = checked.expect("checked above");
-        if residual < TRACE_TOL || level + 1 == SLICE_CHECK_LOOPS.len() || !wl.can_grow() {
+        let (e, residuals, lost) = checked.expect("checked above");
+        if linear_trace(residuals[0], residuals[1])
+            || level + 1 == SLICE_CHECK_LOOPS.len()
+            || !wl.can_grow()
+        {
             let paths = paths + searched.paths_tracked;
-            return Ok(report(residual, e, paths, lost, checks, stagnation));
+            return Ok(report(residuals, e, paths, lost, checks, stagnation));
         }
     }
     unreachable!("the last level returns")
@@ -730,17 +762,17 @@ fn solution_set(points: &[Vec<C64>], n: usize) -> SolutionSet {
 /// ones passed near).
 pub const PENCIL_ATTEMPTS: usize = 3;
 
-/// Tracks `(W₀ × {0}) ∪ W_ℓ` along the pencil `λ·ℓ(x) = t` from `t = 0` to `±τ`, `|τ|` =
-/// [`TRACE_STEP`], up to [`PENCIL_ATTEMPTS`] times; returns the relative second difference of
-/// the trace of `(x_J, λ)` (∞ when every run lost a path), the paths tracked and the paths
-/// lost by the last run.
+/// Tracks `(W₀ × {0}) ∪ W_ℓ` along the pencil `λ·ℓ(x) = t` from `t = 0` to `±τ` and `±4τ`,
+/// `|τ|` = [`TRACE_STEP`], up to [`PENCIL_ATTEMPTS`] times; returns the relative second
+/// differences of the trace of `(x_J, λ)` over `±τ` and over `±4τ` (∞ when every run lost a
+/// path), the paths tracked and the paths lost by the last run.
 fn pencil_trace<S: System + ?Sized>(
     pencil: &TracePencil<'_, S>,
     w0: &[Vec<C64>],
     witnesses: &[Vec<C64>],
     rng: &mut ChaCha8Rng,
     opts: &MonodromyOptions,
-) -> Result<(f64, usize, usize), Error> {
+) -> Result<([f64; 2], usize, usize), Error> {
     let n = pencil.curve.n();
     let starts: Vec<Vec<C64>> = w0
         .iter()
@@ -765,7 +797,7 @@ fn pencil_trace<S: System + ?Sized>(
         let tau = C64::from_polar(TRACE_STEP, rng.gen_range(0.0..std::f64::consts::TAU));
         let mut sums = Vec::new();
         lost = 0;
-        for target in [tau, -tau] {
+        for target in [tau, -tau, tau * 4.0, -tau * 4.0] {
             let path = ParameterPath::segment(vec![Z], vec![target]);
             let res = track_all(pencil, &starts, &path, &tracker)
                 .map_err(|e| Error::Homotopy(e.to_string()))?;
@@ -778,11 +810,12 @@ fn pencil_trace<S: System + ?Sized>(
             sums.push(sum(res.iter().map(|r| r.x.as_slice()), &traced));
         }
         if lost == 0 {
-            let residual = relative_second_difference(&sums[0], &s0, &sums[1]);
-            return Ok((residual, paths, 0));
+            let narrow = relative_second_difference(&sums[0], &s0, &sums[1]);
+            let wide = relative_second_difference(&sums[2], &s0, &sums[3]);
+            return Ok(([narrow, wide], paths, 0));
         }
     }
-    Ok((f64::INFINITY, paths, lost))
+    Ok(([f64::INFINITY; 2], paths, lost))
 }
 
 /// `Σ z_I` over the points, for the coordinates `I`.
@@ -1284,6 +1317,8 @@ mod tests {
                 let broken = trace_test(&Toy, &p, &partial, &on(&[j]), &opts).unwrap();
                 assert!(!broken.certifies(), "{broken:?}");
                 assert!(broken.residual > 1e3 * TRACE_TOL, "{broken:?}");
+                // A missing point: the residual grows with |τ| (WIDE_TRACE_STEP).
+                assert!(broken.wide_residual > 2.0 * broken.residual, "{broken:?}");
             }
         }
         let mut twice = w0.clone();

@@ -101,13 +101,14 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
     )
     .map_err(|e| format!("{}: {e}", file.display()))?;
     println!(
-        "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e} ({}; tolerance \
-         {:.0e}), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \
+        "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e}, at the wide step \
+         {:.3e} ({}; tolerance {:.0e} for both), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \
          checks, {} stagnant slice loops, {:.1} s",
         file.display(),
         t.coordinates,
         t.symmetries,
         t.residual,
+        t.wide_residual,
         if t.certifies() {
             "certified complete"
         } else {

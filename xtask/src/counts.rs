@@ -418,10 +418,11 @@ fn solve(
     };
     if let Some(t) = &report {
         eprintln!(
-            "{name}: trace test on unknowns {:?}: residual {:.3e} ({}), {} witnesses, separation \
+            "{name}: trace test on unknowns {:?}: residual {:.3e}, wide {:.3e} ({}), {} witnesses, separation \
              {:.3e}, {} pencil checks, {} stagnant slice loops, residuals of earlier rounds {:?}",
             t.coordinates,
             t.residual,
+            t.wide_residual,
             if t.certifies() {
                 "certified"
             } else {
@@ -455,7 +456,8 @@ fn solve(
         proven: Some(proven(&form, &result)),
         solutions: first.count as u64,
         certified: report.as_ref().is_some_and(|t| t.certifies()),
-        trace_residual: report.map(|t| t.residual),
+        trace_residual: report.as_ref().map(|t| t.residual),
+        trace_residual_wide: report.map(|t| t.wide_residual),
         paths_tracked: first.paths as u64,
         failed_paths: first.failed as u64,
         edge_conflicts: first.conflicts as u64,
@@ -484,6 +486,7 @@ fn outcome(
         solutions: first.count.max(more.count()) as u64,
         certified: false,
         trace_residual: None,
+        trace_residual_wide: None,
         paths_tracked: (first.paths + more.paths_tracked) as u64,
         failed_paths: (first.failed + more.failed_paths) as u64,
         edge_conflicts: (first.conflicts + more.edge_conflicts) as u64,

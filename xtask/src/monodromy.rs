@@ -161,6 +161,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "loops": result.loops,
             "seconds": seconds,
             "trace_residual": residual,
+            "trace_residual_wide": trace.as_ref().map(|t| t.wide_residual),
             "trace_witnesses": trace.as_ref().map(|t| t.witnesses),
             "trace_checks": trace.as_ref().map(|t| t.checks),
             "trace_stagnant_loops": trace.as_ref().map(|t| t.stagnant_loops),

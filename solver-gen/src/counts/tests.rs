@@ -6,6 +6,7 @@ fn fake_solve(job: &Job, seed: u64) -> Result<Outcome, String> {
         solutions: 100 + job.class as u64 * 7 + (seed % 3),
         certified: true,
         trace_residual: Some(1e-15),
+        trace_residual_wide: Some(3e-16),
         paths_tracked: 1,
         failed_paths: 0,
         stagnation_loops: 2,
