@@ -63,7 +63,7 @@ pub const FAILURE_DELTA_FG: f64 = 0.5;
 /// A returned candidate whose `K` is within this relative error of the true one (Frobenius
 /// norm, both scaled to `K₃₃ = 1`) *is* the true `K`: the threshold of the noiseless check of
 /// issue 4 ("every solver returns the true K with relative error ≤ 1e-6"). On the noiseless
-/// runs of sessions 24–27 (docs/evaluation.md: 770 general fguv0 scenes, 16 fguvs and 4
+/// runs of sessions 24–28 (docs/evaluation.md: 898 general fguv0 scenes, 16 fguvs and 4
 /// ffuv0 degenerate ones) the closest candidate was at most 3.7e-10 off where the truth was
 /// returned and 0.52 off in the one scene where it was not, so the count does not depend on
 /// the exact value.
