@@ -111,6 +111,12 @@ pub struct MonodromyOptions {
     /// from which [`Monodromy::from_state`] continues exactly where it was (e.g. to save it, so
     /// an interrupted run loses at most the loop in flight); `None`: nothing is saved.
     pub loop_checkpoint: Option<LoopCheckpointHook>,
+    /// Sign symmetries of the system (each as the unknowns it negates) known to map the
+    /// component searched to other components. A node that comes to hold both `x` and `σ(x)`
+    /// proves that a path jumped between the two (both cannot lie on one component), and the
+    /// search stops there ([`MonodromyResult::foreign_pairs`]): the trace test's slice search
+    /// (docs/homotopy.md §Jumps onto a mirror component). Empty: no check.
+    pub foreign_symmetries: Vec<Vec<usize>>,
 }
 
 impl std::fmt::Debug for MonodromyOptions {
@@ -147,6 +153,7 @@ impl Default for MonodromyOptions {
             progress: None,
             checkpoint: None,
             loop_checkpoint: None,
+            foreign_symmetries: Vec::new(),
         }
     }
 }
@@ -183,6 +190,10 @@ pub struct MonodromyResult {
     /// Per edge, the paths whose pair of the edge's bijection stayed unknown: failed, re-run
     /// along another bend, or dropped by the jump guard ([`MonodromyResult::may_hide_solutions`]).
     pub lost_per_edge: Vec<usize>,
+    /// Solutions admitted while the same node held their image under one of
+    /// [`MonodromyOptions::foreign_symmetries`]: proven path jumps, after which the search
+    /// stopped.
+    pub foreign_pairs: usize,
 }
 
 impl MonodromyResult {
@@ -262,6 +273,15 @@ fn sample(opts: &MonodromyOptions, like: &[C64], rng: &mut ChaCha8Rng) -> Vec<C6
 }
 
 /// `‖x‖_∞` with the floor 1 used by all relative distances.
+/// `x` with the unknowns `negated` negated (a sign symmetry applied to a solution).
+pub fn negated(x: &[C64], negated: &[usize]) -> Vec<C64> {
+    let mut y = x.to_vec();
+    for &j in negated {
+        y[j] = -y[j];
+    }
+    y
+}
+
 /// `max(1, ‖x‖_∞)`, the scale of [`relative_distance`].
 pub(crate) fn scale(x: &[C64]) -> f64 {
     x.iter().map(|z| z.norm()).fold(1.0, f64::max)
@@ -572,6 +592,8 @@ pub struct Monodromy<'a, S: ?Sized> {
     lost: Vec<usize>,
     /// Consecutive loops of [`Monodromy::run`] without a new solution.
     stagnant: usize,
+    /// [`MonodromyResult::foreign_pairs`].
+    foreign_pairs: usize,
     opts: MonodromyOptions,
 }
 
@@ -634,6 +656,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             rejected: 0,
             lost: Vec::new(),
             stagnant: 0,
+            foreign_pairs: 0,
             opts: opts.clone(),
         };
         for _ in 0..opts.initial_edges.max(2) {
@@ -731,6 +754,10 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 }
             }
             candidates = next;
+            if self.foreign_pairs > 0 {
+                // A proven jump: what is found from here on may lie on the other component.
+                return Ok(self.g.a.len() + self.g.b.len() - before);
+            }
             if let Some(hook) = &self.opts.progress {
                 hook(&Progress {
                     at_base: self.g.a.len(),
@@ -789,7 +816,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             (Some(j), false) => self.record(task.edge, task.forward, source, j),
             (Some(_), true) => self.lost[task.edge] += 1,
             (None, true) => {
-                target.insert(r.x);
+                self.admit(task.forward, r.x);
                 self.lost[task.edge] += 1;
             }
             (None, false) => {
@@ -805,6 +832,23 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         None
     }
 
+    /// Inserts a new solution at the target node of direction `forward` and returns its
+    /// index, counting a foreign pair when that node holds its image under one of
+    /// [`MonodromyOptions::foreign_symmetries`].
+    fn admit(&mut self, forward: bool, x: Vec<C64>) -> usize {
+        let target = if forward { &self.g.b } else { &self.g.a };
+        if self
+            .opts
+            .foreign_symmetries
+            .iter()
+            .any(|s| target.find(&negated(&x, s)).is_some())
+        {
+            self.foreign_pairs += 1;
+        }
+        let (_, target) = self.nodes(forward);
+        target.insert_index(x).0
+    }
+
     /// [`propose`] with the dedup distance of the run.
     fn propose(&self, next: &mut Vec<Candidate>, c: Candidate) {
         propose(next, c, self.opts.dedup_tol);
@@ -816,7 +860,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
     /// in the next batch.
     fn confirm(&mut self, c: &mut Candidate, back: &[C64]) -> Option<Candidate> {
         let tol = self.opts.dedup_tol;
-        let (source, target) = self.nodes(c.forward);
+        let (source, _) = self.nodes(c.forward);
         if relative_distance(back, &source.points()[c.source]) > tol {
             self.rejected += 1;
             self.lost[c.edge] += 1;
@@ -832,7 +876,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                 also: std::mem::take(&mut c.also),
             });
         }
-        let (j, _) = target.insert_index(std::mem::take(&mut c.x));
+        let j = self.admit(c.forward, std::mem::take(&mut c.x));
         self.record(c.edge, c.forward, c.source, j);
         for (edge, source) in std::mem::take(&mut c.also) {
             self.record(edge, c.forward, source, j);
@@ -852,7 +896,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
     pub fn run_until(&mut self, stagnation_loops: usize) -> Result<(), Error> {
         self.saturate()?;
         self.loop_done();
-        while self.stagnant < stagnation_loops && self.g.edges.len() < self.opts.max_edges {
+        while self.stagnant < stagnation_loops && self.can_grow() {
             self.add_loop();
             if self.saturate()? == 0 {
                 self.stagnant += 1;
@@ -973,8 +1017,10 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         self.g.edges.len() - 1
     }
     /// Whether another loop may be added.
+    /// Whether another loop may be added: below the edge bound, and no proven jump
+    /// ([`MonodromyResult::foreign_pairs`]).
     pub fn can_grow(&self) -> bool {
-        self.g.edges.len() < self.opts.max_edges
+        self.g.edges.len() < self.opts.max_edges && self.foreign_pairs == 0
     }
 
     /// The current state as a result.
@@ -992,6 +1038,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             edge_conflicts: self.g.maps.conflicts(),
             rejected: self.rejected,
             lost_per_edge: self.lost.clone(),
+            foreign_pairs: self.foreign_pairs,
         }
     }
 }
@@ -1013,7 +1060,60 @@ pub fn monodromy_solve<S: System + ?Sized>(
 mod tests {
     use super::{losses_may_hide_solutions, propose, Candidate, EdgeMaps, C64};
     use rand::{Rng, SeedableRng};
+    use solvers::homotopy::System;
     use std::collections::HashSet;
+
+    /// `x² = p₀ + p₁y, y² = 1`: two components, `y = 1` and `y = −1`, with two solutions each,
+    /// swapped by `σ: y ↦ −y`; `x ↦ −x` preserves each.
+    struct TwoComponents;
+    impl System for TwoComponents {
+        fn nvars(&self) -> usize {
+            2
+        }
+        fn nparams(&self) -> usize {
+            2
+        }
+        fn evaluate(&self, x: &[C64], p: &[C64], f: &mut [C64], jac: &mut [C64]) {
+            self.evaluate_value(x, p, f);
+            jac.copy_from_slice(&[x[0] * 2.0, -p[1], C64::new(0.0, 0.0), x[1] * 2.0]);
+        }
+        fn evaluate_value(&self, x: &[C64], p: &[C64], f: &mut [C64]) {
+            f[0] = x[0] * x[0] - p[0] - p[1] * x[1];
+            f[1] = x[1] * x[1] - 1.0;
+        }
+        fn evaluate_dp(&self, x: &[C64], _p: &[C64], dp: &[C64], out: &mut [C64]) {
+            out[0] = -dp[0] - dp[1] * x[1];
+            out[1] = C64::new(0.0, 0.0);
+        }
+    }
+
+    #[test]
+    fn a_node_holding_a_solution_and_its_foreign_image_stops_the_search() {
+        let p0 = [C64::new(0.7, 0.2), C64::new(0.3, -0.4)];
+        let x0 = [(p0[0] + p0[1]).sqrt(), C64::new(1.0, 0.0)];
+        let run = |foreign: Vec<Vec<usize>>| {
+            let opts = super::MonodromyOptions {
+                foreign_symmetries: foreign,
+                ..Default::default()
+            };
+            let mut m = super::Monodromy::new(&TwoComponents, &p0, &x0, &opts).unwrap();
+            m.run().unwrap();
+            (m.result(), m.can_grow())
+        };
+        // Confined to y = 1: both of its solutions, and no image under y ↦ −y.
+        let (confined, _) = run(vec![vec![1]]);
+        assert_eq!(confined.solutions.len(), 2, "{confined:?}");
+        assert_eq!(confined.foreign_pairs, 0);
+        assert!(confined
+            .solutions
+            .iter()
+            .all(|x| (x[1] - 1.0).norm() < 1e-9));
+        // x ↦ −x maps the component to itself: declared foreign, the pair it finds is taken
+        // for a jump and the search stops there.
+        let (stopped, can_grow) = run(vec![vec![0]]);
+        assert_eq!(stopped.foreign_pairs, 1, "{stopped:?}");
+        assert!(!can_grow);
+    }
 
     /// Saturation on a two-node graph whose edges are the permutations `edges` of `0..d`, from
     /// solution 0 at `A`, where the paths in `lost` (edge, forward, source) end unknown: the

@@ -60,8 +60,8 @@
 
 use crate::error::Error;
 use crate::monodromy::{
-    random_node, scale, Monodromy, MonodromyOptions, MonodromyResult, NodeSampler, SolutionSet,
-    DEDUP_TOL,
+    negated, random_node, scale, Monodromy, MonodromyOptions, MonodromyResult, NodeSampler,
+    SolutionSet, DEDUP_TOL,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -114,6 +114,12 @@ pub const CERTIFY_ROUNDS: usize = 3;
 /// reach: 1g000 M = 2 on `(g, λ₁₂)` sat at 545 witnesses for more than five loops before the
 /// last three of its 548 came (docs/homotopy.md §Trace test).
 pub const SLICE_CHECK_LOOPS: [usize; 4] = [1, 5, 10, 20];
+
+/// Slice searches per trace test: a search that jumps onto a mirror component
+/// ([`TraceReport::jumps`]) is abandoned and another started, from the same seed witness with
+/// other nodes and loops. Jumps are rare events of single paths (11u00 M = 3: one of two
+/// seeds, after 2 822 of its 2 824 witnesses; docs/homotopy.md §Jumps onto a mirror component).
+pub const SLICE_SEARCHES: usize = 3;
 
 /// Upper bound on the edges of the monodromy that computes `W_ℓ` (at least; more if the
 /// caller's options allow more). Its stopping rule is [`SLICE_CHECK_LOOPS`]; the bound
@@ -190,7 +196,7 @@ impl Slice {
         let h: Vec<Vec<usize>> = self
             .group()
             .into_iter()
-            .filter(|s| w0.iter().all(|x| found.find(&flipped(x, s)).is_some()))
+            .filter(|s| w0.iter().all(|x| found.find(&negated(x, s)).is_some()))
             .collect();
         let separation = separation(w0, &self.coordinates, &h);
         (h, separation)
@@ -264,15 +270,6 @@ impl Slice {
         }
         Ok(())
     }
-}
-
-/// `σ·z`: `z` with the unknowns `negated` negated.
-fn flipped(z: &[C64], negated: &[usize]) -> Vec<C64> {
-    let mut y = z.to_vec();
-    for &j in negated {
-        y[j] = -y[j];
-    }
-    y
 }
 
 /// [`crate::monodromy::relative_distance`]`(σ·x, y)` without forming `σ·x`.
@@ -555,6 +552,11 @@ pub struct TraceReport {
     pub wide_residual: f64,
     /// `e = |W_ℓ|`, the additional witnesses.
     pub witnesses: usize,
+    /// Slice searches abandoned after a proven jump onto a mirror component (a witness and
+    /// its image under a flip outside `H`, [`crate::monodromy::MonodromyResult::foreign_pairs`]),
+    /// each followed by a fresh search from other loops, up to [`SLICE_SEARCHES`] in all; when
+    /// the last one jumps too, the residual is ∞.
+    pub jumps: usize,
     /// Paths tracked by the test (slice monodromy and pencil).
     pub paths_tracked: usize,
     /// Pencil paths that the last pencil run lost (the residual is then ∞).
@@ -645,9 +647,11 @@ pub fn trace_test<S: System + ?Sized>(
                   paths_tracked,
                   lost,
                   checks,
-                  stagnant_loops| TraceReport {
+                  stagnant_loops,
+                  jumps| TraceReport {
         residual,
         wide_residual,
+        jumps,
         witnesses,
         paths_tracked,
         lost,
@@ -660,7 +664,7 @@ pub fn trace_test<S: System + ?Sized>(
     };
     if separation <= DEDUP_TOL {
         // No trace in these coordinates can certify (TraceReport::separation).
-        return Ok(report([f64::INFINITY; 2], 0, 0, 0, 0, 0));
+        return Ok(report([f64::INFINITY; 2], 0, 0, 0, 0, 0, 0));
     }
     let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
@@ -707,33 +711,66 @@ pub fn trace_test<S: System + ?Sized>(
         a: q[..k].to_vec(),
         b: q[k],
     };
-    let mut wl = Monodromy::new(&slices, &q, &moved.x, &slice_opts)?;
+    // The flips outside H map the component of W₀ to other components (module docs,
+    // §Symmetries): a search that holds a witness and its image under one has jumped.
+    let foreign: Vec<Vec<usize>> = slice
+        .group()
+        .into_iter()
+        .filter(|s| !h.contains(s))
+        .collect();
     let mut paths = 1;
     let mut checks = 0;
-    // The witnesses, residual and lost paths of the last check.
-    let mut checked: Option<(usize, [f64; 2], usize)> = None;
-    for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate() {
-        wl.run_until(stagnation)?;
-        let searched = wl.result();
-        let witnesses = closed_under(&searched.solutions, &h, n + 1);
-        // The witnesses only grow, so an unchanged count is an unchanged set.
-        if checked.is_none_or(|(e, ..)| e != witnesses.len()) {
-            let (residuals, pencil_paths, lost) =
-                pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
-            paths += pencil_paths;
-            checks += 1;
-            checked = Some((witnesses.len(), residuals, lost));
+    let mut jumps = 0;
+    'search: loop {
+        let search_opts = MonodromyOptions {
+            seed: slice_opts.seed.wrapping_add(jumps as u64),
+            foreign_symmetries: foreign.clone(),
+            ..slice_opts.clone()
+        };
+        let mut wl = Monodromy::new(&slices, &q, &moved.x, &search_opts)?;
+        // The witnesses, residuals and lost paths of the last check.
+        let mut checked: Option<(usize, [f64; 2], usize)> = None;
+        for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate() {
+            wl.run_until(stagnation)?;
+            let searched = wl.result();
+            if searched.foreign_pairs > 0 {
+                jumps += 1;
+                paths += searched.paths_tracked;
+                if jumps < SLICE_SEARCHES {
+                    continue 'search;
+                }
+                let e = searched.solutions.len();
+                let lost = 0;
+                return Ok(report(
+                    [f64::INFINITY; 2],
+                    e,
+                    paths,
+                    lost,
+                    checks,
+                    stagnation,
+                    jumps,
+                ));
+            }
+            let witnesses = closed_under(&searched.solutions, &h, n + 1);
+            // The witnesses only grow, so an unchanged count is an unchanged set.
+            if checked.is_none_or(|(e, ..)| e != witnesses.len()) {
+                let (residuals, pencil_paths, lost) =
+                    pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
+                paths += pencil_paths;
+                checks += 1;
+                checked = Some((witnesses.len(), residuals, lost));
+            }
+            let (e, residuals, lost) = checked.expect("checked above");
+            if linear_trace(residuals[0], residuals[1])
+                || level + 1 == SLICE_CHECK_LOOPS.len()
+                || !wl.can_grow()
+            {
+                let paths = paths + searched.paths_tracked;
+                return Ok(report(residuals, e, paths, lost, checks, stagnation, jumps));
+            }
         }
-        let (e, residuals, lost) = checked.expect("checked above");
-        if linear_trace(residuals[0], residuals[1])
-            || level + 1 == SLICE_CHECK_LOOPS.len()
-            || !wl.can_grow()
-        {
-            let paths = paths + searched.paths_tracked;
-            return Ok(report(residuals, e, paths, lost, checks, stagnation));
-        }
+        unreachable!("the last level returns")
     }
-    unreachable!("the last level returns")
 }
 
 /// `W_ℓ` closed under `H` (σ fixes `x_J` and `λ`, so it maps slice points to slice points).
@@ -741,7 +778,7 @@ fn closed_under(wl: &[Vec<C64>], h: &[Vec<usize>], n: usize) -> Vec<Vec<C64>> {
     let mut set = solution_set(wl, n);
     for s in h {
         for w in wl {
-            set.insert(flipped(w, s));
+            set.insert(negated(w, s));
         }
     }
     set.points().to_vec()

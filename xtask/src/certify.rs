@@ -103,7 +103,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
     println!(
         "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e}, at the wide step \
          {:.3e} ({}; tolerance {:.0e} for both), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \
-         checks, {} stagnant slice loops, {:.1} s",
+         checks, {} stagnant slice loops, {} slice searches abandoned after a jump, {:.1} s",
         file.display(),
         t.coordinates,
         t.symmetries,
@@ -121,6 +121,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         t.lost,
         t.checks,
         t.stagnant_loops,
+        t.jumps,
         clock.elapsed().as_secs_f64()
     );
     Ok(())

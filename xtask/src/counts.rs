@@ -419,7 +419,7 @@ fn solve(
     if let Some(t) = &report {
         eprintln!(
             "{name}: trace test on unknowns {:?}: residual {:.3e}, wide {:.3e} ({}), {} witnesses, separation \
-             {:.3e}, {} pencil checks, {} stagnant slice loops, residuals of earlier rounds {:?}",
+             {:.3e}, {} pencil checks, {} stagnant slice loops, {} jumps, residuals of earlier rounds {:?}",
             t.coordinates,
             t.residual,
             t.wide_residual,
@@ -432,6 +432,7 @@ fn solve(
             t.separation,
             t.checks,
             t.stagnant_loops,
+            t.jumps,
             t.earlier_residuals
         );
     }

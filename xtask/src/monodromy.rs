@@ -165,6 +165,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "trace_witnesses": trace.as_ref().map(|t| t.witnesses),
             "trace_checks": trace.as_ref().map(|t| t.checks),
             "trace_stagnant_loops": trace.as_ref().map(|t| t.stagnant_loops),
+            "trace_jumps": trace.as_ref().map(|t| t.jumps),
             "certified": trace.as_ref().map(|t| t.certifies()),
         });
         println!("{obj}");
