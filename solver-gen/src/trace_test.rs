@@ -88,8 +88,9 @@ pub const WIDE_TRACE_STEP: f64 = 4.0 * TRACE_STEP;
 /// docs/tables/results, with up to 2 824 witnesses. An incomplete set gives `O(τ)`, mostly
 /// 1e-3 or more, but a missing point whose pencil path is nearly straight adds little: sets
 /// one witness short gave 4.5e-7 and 2.1e-6, and a 1100s M = 2 set of 894 witnesses gave
-/// 7.2e-9 where another run found 899 (session 27). So the bound is 1e-9, above the rounding
-/// seen and below that case; it was 1e-8 until session 27.
+/// 7.2e-9 where another run found 899 (session 27; the τ-scaling check of session 28 shows
+/// that set incomplete, [`WIDE_TRACE_STEP`]). So the bound is 1e-9, above the rounding seen
+/// and below that case; it was 1e-8 until session 27.
 pub const TRACE_TOL: f64 = 1e-9;
 
 /// Whether trace residuals at [`TRACE_STEP`] (`narrow`) and [`WIDE_TRACE_STEP`] (`wide`)
