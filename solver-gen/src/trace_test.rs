@@ -78,9 +78,9 @@ pub const TRACE_STEP: f64 = 0.1;
 /// like `|τ|` (second difference `O(τ²)` over a linear part `O(τ)`), rounding makes it shrink
 /// like `1/|τ|` (a second difference of fixed size over the same linear part); so the residual
 /// at the wider step is about four times the narrow one for an incomplete set and a quarter of
-/// it for a complete one (at the floor `~ε`, where the linear part is below 1, about equal). Measured on 1g000 M = 2 (`|τ|` = 0.025 … 0.4): 548 witnesses, 3.1e-13
-/// … 2.5e-14; 545 witnesses, 5.3e-5 … 7.4e-4; the 1100s M = 2 set of 894 witnesses, 1.3e-9 …
-/// 2.9e-8, incomplete.
+/// it for a complete one (at the floor `~ε`, where the linear part is below 1, about equal).
+/// Measured for `|τ|` = 0.025 … 0.4: 1g000 M = 2 with 548 witnesses, 3.1e-13 … 2.5e-14; with
+/// 545, 5.3e-5 … 7.4e-4; the 1100s M = 2 set of 894 witnesses, 1.3e-9 … 2.9e-8, incomplete.
 pub const WIDE_TRACE_STEP: f64 = 4.0 * TRACE_STEP;
 
 /// A relative trace residual below this certifies completeness. Complete sets give residuals
@@ -118,8 +118,9 @@ pub const SLICE_CHECK_LOOPS: [usize; 4] = [1, 5, 10, 20];
 
 /// Slice searches per trace test: a search that jumps onto a mirror component
 /// ([`TraceReport::jumps`]) is abandoned and another started, from the same seed witness with
-/// other nodes and loops. Jumps are rare events of single paths (11u00 M = 3: one of two
-/// seeds, after 2 822 of its 2 824 witnesses; docs/homotopy.md §Jumps onto a mirror component).
+/// other nodes and loops. A jump is an event of a single path, so a fresh search usually
+/// avoids it: 11u00 M = 3 with seed 1 jumped in its first two searches (loops 8 and 11) and
+/// certified in its third (docs/homotopy.md §Jumps onto a mirror component).
 pub const SLICE_SEARCHES: usize = 3;
 
 /// Upper bound on the edges of the monodromy that computes `W_ℓ` (at least; more if the
@@ -740,13 +741,13 @@ pub fn trace_test<S: System + ?Sized>(
                 if jumps < SLICE_SEARCHES {
                     continue 'search;
                 }
+                // The last search jumped too: its witnesses may mix components.
                 let e = searched.solutions.len();
-                let lost = 0;
                 return Ok(report(
                     [f64::INFINITY; 2],
                     e,
                     paths,
-                    lost,
+                    0,
                     checks,
                     stagnation,
                     jumps,
