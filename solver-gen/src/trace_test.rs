@@ -174,6 +174,26 @@ impl Slice {
         }
     }
 
+    /// The slice of a depth formulation on the given unknowns (`J`, any order), with the
+    /// depth flips that fix them and the reserve of [`Slice::of`] outside them. A smaller `J`
+    /// has fewer poles of `ℓ`, hence fewer witnesses, as long as it separates the fibre
+    /// (docs/homotopy.md §One intrinsic).
+    pub fn on(form: &crate::formulation::Formulation, coordinates: &[usize]) -> Self {
+        let mut c = coordinates.to_vec();
+        c.sort_unstable();
+        c.dedup();
+        let of = Slice::of(form);
+        Slice {
+            flips: form
+                .depth_sign_symmetries()
+                .into_iter()
+                .filter(|f| !f.iter().any(|j| c.contains(j)))
+                .collect(),
+            reserve: of.reserve.into_iter().filter(|j| !c.contains(j)).collect(),
+            coordinates: c,
+        }
+    }
+
     /// The slice with `j` added to `J`, without the flips that negate it.
     fn with_coordinate(&self, j: usize) -> Slice {
         let mut coordinates = self.coordinates.clone();

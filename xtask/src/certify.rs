@@ -24,9 +24,11 @@ pub struct Args {
     #[arg(long)]
     trace: bool,
     /// The unknowns the trace test slices and sums: `intrinsics` (the unknown intrinsics, all
-    /// unknowns where none is; `solver_gen::trace_test::Slice::of`) or `all` (the
-    /// slice of Leykin–Rodriguez–Sottile on every unknown: many more witnesses).
-    #[arg(long, default_value = "intrinsics", value_parser = ["intrinsics", "all"])]
+    /// unknowns where none is; `solver_gen::trace_test::Slice::of`), `all` (the
+    /// slice of Leykin–Rodriguez–Sottile on every unknown: many more witnesses), or a
+    /// comma-separated list of 0-based unknown indices (`0` for the first intrinsic alone;
+    /// `Slice::on`).
+    #[arg(long, default_value = "intrinsics")]
     trace_on: String,
     /// With --trace: print a line on stderr after each batch of the monodromy that computes
     /// the slice's witnesses.
@@ -92,11 +94,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         crate::generate::evaluator(&form),
         &data.start_parameters_c(),
         &data.solutions_c(),
-        &if args.trace_on == "all" {
-            Slice::all(form.nvars())
-        } else {
-            Slice::of(&form)
-        },
+        &slice(&form, &args.trace_on).map_err(|e| format!("{}: {e}", file.display()))?,
         &opts,
     )
     .map_err(|e| format!("{}: {e}", file.display()))?;
@@ -125,4 +123,25 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         clock.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// The slice `--trace-on` names.
+fn slice(form: &Formulation, trace_on: &str) -> Result<Slice, String> {
+    match trace_on {
+        "intrinsics" => Ok(Slice::of(form)),
+        "all" => Ok(Slice::all(form.nvars())),
+        list => {
+            let coordinates = list
+                .split(',')
+                .map(|j| match j.trim().parse::<usize>() {
+                    Ok(j) if j < form.nvars() => Ok(j),
+                    _ => Err(format!(
+                        "--trace-on: expected intrinsics, all or unknown indices below {}, got {j:?}",
+                        form.nvars()
+                    )),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(Slice::on(form, &coordinates))
+        }
+    }
 }
