@@ -152,6 +152,10 @@ pub struct Outcome {
     /// Its residual at the wide step (`trace_test::WIDE_TRACE_STEP`), `None` when it did not
     /// run.
     pub trace_residual_wide: Option<f64>,
+    /// The unknowns the trace test sliced and summed (`TraceReport::coordinates`), `None`
+    /// when it did not run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trace_coordinates: Option<Vec<usize>>,
     pub paths_tracked: u64,
     /// Paths that did not end in a regular solution.
     pub failed_paths: u64,
@@ -222,6 +226,12 @@ pub struct ClassResult {
     /// `trace_residual` alone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trace_residual_wide: Option<f64>,
+    /// The unknowns the trace test sliced and summed (0-based, `TraceReport::coordinates`);
+    /// `None` when it did not run, and in files written before session 29, whose tests used
+    /// the unknown intrinsics (`trace_test::Slice::of`, plus a depth of view 1 where they did
+    /// not separate the fibre).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trace_coordinates: Option<Vec<usize>>,
     pub paths_tracked: u64,
     /// The stopping rule of an uncertified count (`None` in files written before it was
     /// recorded, which used `monodromy::STAGNATION_LOOPS` = 2).
@@ -445,6 +455,7 @@ where
             certified: outcome.certified,
             trace_residual: outcome.trace_residual,
             trace_residual_wide: outcome.trace_residual_wide,
+            trace_coordinates: outcome.trace_coordinates.clone(),
             paths_tracked: outcome.paths_tracked,
             stagnation_loops: Some(outcome.stagnation_loops),
             failed_paths: Some(outcome.failed_paths),

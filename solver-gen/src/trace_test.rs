@@ -131,6 +131,59 @@ pub const SLICE_SEARCHES: usize = 3;
 /// 545 witnesses while still growing (docs/homotopy.md §Trace test).
 pub const SLICE_MAX_EDGES: usize = 64;
 
+/// Which unknowns a depth formulation's trace test slices and sums, before the formulation
+/// is known (a whole row of classes): parsed from `intrinsics`, `all` or a comma-separated
+/// list of 0-based unknown indices.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum TraceOn {
+    /// [`Slice::of`]: the unknown intrinsics (every unknown where none is).
+    #[default]
+    Intrinsics,
+    /// [`Slice::all`]: every unknown (Leykin–Rodriguez–Sottile).
+    All,
+    /// [`Slice::on`] these unknowns.
+    Unknowns(Vec<usize>),
+}
+
+impl TraceOn {
+    /// The slice of `form`; an error when an unknown is out of range.
+    pub fn slice(&self, form: &crate::formulation::Formulation) -> Result<Slice, Error> {
+        Ok(match self {
+            TraceOn::Intrinsics => Slice::of(form),
+            TraceOn::All => Slice::all(form.nvars()),
+            TraceOn::Unknowns(j) => {
+                if let Some(bad) = j.iter().find(|&&j| j >= form.nvars()) {
+                    return Err(Error::Homotopy(format!(
+                        "the trace test's unknown {bad} is out of range: the system has {} unknowns",
+                        form.nvars()
+                    )));
+                }
+                Slice::on(form, j)
+            }
+        })
+    }
+}
+
+impl std::str::FromStr for TraceOn {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "intrinsics" => Ok(TraceOn::Intrinsics),
+            "all" => Ok(TraceOn::All),
+            list => list
+                .split(',')
+                .map(|j| j.trim().parse::<usize>())
+                .collect::<Result<Vec<_>, _>>()
+                .map(TraceOn::Unknowns)
+                .map_err(|_| {
+                    format!(
+                        "expected intrinsics, all or 0-based unknown indices like 0,2; got {s:?}"
+                    )
+                }),
+        }
+    }
+}
+
 /// What the trace test slices and sums (module docs, §Coordinates).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Slice {
@@ -961,25 +1014,25 @@ pub const NODE_OFFSET: f64 = 0.5;
 /// lie on the subvariety of images consistent with a scene (a hypersurface when equations were
 /// dropped), where the true solution is a section and loops are trivial; the perturbation
 /// leaves it while keeping solutions of moderate size. With `certify`, followed by the trace
-/// test (see [`solve_certified`]).
+/// test on the unknown intrinsics (see [`solve_certified`]).
 pub fn solve_formulation(
     form: &crate::formulation::Formulation,
     opts: &MonodromyOptions,
     certify: bool,
 ) -> Result<(MonodromyResult, Option<TraceReport>), Error> {
-    solve_formulation_with(form, form, opts, certify)
+    solve_formulation_with(form, form, opts, certify.then_some(&TraceOn::Intrinsics))
 }
 
 /// [`solve_formulation`] with the paths tracked on `sys`, an evaluator of the same system as
 /// `form` (same unknowns, parameters and equations in the same order: a generated module of
 /// `solvers::generated`, 2–5× faster than the interpreted formulation). `form` still draws the
 /// seed pair and the random nodes, so the result is the same as with `sys = form` up to
-/// rounding.
+/// rounding. With `certify`, the trace test on those unknowns follows.
 pub fn solve_formulation_with<S: System + ?Sized>(
     form: &crate::formulation::Formulation,
     sys: &S,
     opts: &MonodromyOptions,
-    certify: bool,
+    certify: Option<&TraceOn>,
 ) -> Result<(MonodromyResult, Option<TraceReport>), Error> {
     if sys.nvars() != form.nvars() || sys.nparams() != form.nparams() {
         return Err(Error::Homotopy(format!(
@@ -996,6 +1049,7 @@ pub fn solve_formulation_with<S: System + ?Sized>(
             unknowns: form.nvars(),
         });
     }
+    let slice = certify.map(|on| on.slice(form)).transpose()?;
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let pair = crate::synthetic::pair::<C64, _>(form, &mut rng);
     let sampler = node_sampler(form);
@@ -1004,8 +1058,8 @@ pub fn solve_formulation_with<S: System + ?Sized>(
         node_sampler: Some(sampler),
         ..opts.clone()
     };
-    if certify {
-        let c = solve_certified(sys, &base, &x0, &Slice::of(form), opts)?;
+    if let Some(slice) = slice {
+        let c = solve_certified(sys, &base, &x0, &slice, opts)?;
         Ok((c.monodromy, Some(c.trace)))
     } else {
         let mut m = Monodromy::new(sys, &base, &x0, opts)?;
@@ -1242,6 +1296,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `--trace-on` parses to the slices it names: the intrinsics, every unknown, or a list,
+    /// which keeps the flips that fix it and the reserve outside it; bad lists are errors.
+    #[test]
+    fn trace_on_names_the_slice_of_a_formulation() {
+        use crate::formulation::{Formulation, Parametrization};
+        let form = Formulation::new(
+            "1g0v0".parse::<crate::prior::Prior>().unwrap(),
+            2,
+            Parametrization::Omega,
+            (0..15).collect(),
+        )
+        .unwrap();
+        let parse = |s: &str| s.parse::<TraceOn>();
+        assert_eq!(
+            parse("intrinsics").unwrap().slice(&form).unwrap(),
+            Slice::of(&form)
+        );
+        assert_eq!(parse("all").unwrap().slice(&form).unwrap(), Slice::all(15));
+        let of = Slice::of(&form);
+        // v alone (unknown 0) keeps the depth flip of view 2 and view 1's depths in reserve.
+        let v = parse("0").unwrap().slice(&form).unwrap();
+        assert_eq!(
+            (v.coordinates, &v.flips, &v.reserve),
+            (vec![0], &of.flips, &of.reserve)
+        );
+        // A depth of view 2 (unknown 2 + 6 = λ₂₁) drops the flip that negates it.
+        let lambda21 = form.depth_index(1, 0).unwrap();
+        let d = parse(&format!("{lambda21}, 1,1"))
+            .unwrap()
+            .slice(&form)
+            .unwrap();
+        assert_eq!(d.coordinates, vec![1, lambda21]);
+        assert!(d.flips.is_empty());
+        let lambda12 = form.depth_index(0, 1).unwrap();
+        let d = parse(&format!("1,{lambda12}"))
+            .unwrap()
+            .slice(&form)
+            .unwrap();
+        assert!(!d.reserve.contains(&lambda12) && d.reserve.len() + 1 == of.reserve.len());
+        assert!(parse("15").unwrap().slice(&form).is_err());
+        assert!(parse("0,g").is_err() && parse("").is_err());
     }
 
     fn on(coordinates: &[usize]) -> Slice {

@@ -7,7 +7,7 @@
 use solver_gen::certify::certify_start_data;
 use solver_gen::formulation::Formulation;
 use solver_gen::monodromy::MonodromyOptions;
-use solver_gen::trace_test::{trace_test, Slice};
+use solver_gen::trace_test::{trace_test, TraceOn};
 use solvers::start_data::StartData;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -29,7 +29,7 @@ pub struct Args {
     /// comma-separated list of 0-based unknown indices (`0` for the first intrinsic alone;
     /// `Slice::on`).
     #[arg(long, default_value = "intrinsics")]
-    trace_on: String,
+    trace_on: TraceOn,
     /// With --trace: print a line on stderr after each batch of the monodromy that computes
     /// the slice's witnesses.
     #[arg(long)]
@@ -94,7 +94,10 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         crate::generate::evaluator(&form),
         &data.start_parameters_c(),
         &data.solutions_c(),
-        &slice(&form, &args.trace_on).map_err(|e| format!("{}: {e}", file.display()))?,
+        &args
+            .trace_on
+            .slice(&form)
+            .map_err(|e| format!("{}: {e}", file.display()))?,
         &opts,
     )
     .map_err(|e| format!("{}: {e}", file.display()))?;
@@ -123,25 +126,4 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         clock.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-/// The slice `--trace-on` names.
-fn slice(form: &Formulation, trace_on: &str) -> Result<Slice, String> {
-    match trace_on {
-        "intrinsics" => Ok(Slice::of(form)),
-        "all" => Ok(Slice::all(form.nvars())),
-        list => {
-            let coordinates = list
-                .split(',')
-                .map(|j| match j.trim().parse::<usize>() {
-                    Ok(j) if j < form.nvars() => Ok(j),
-                    _ => Err(format!(
-                        "--trace-on: expected intrinsics, all or unknown indices below {}, got {j:?}",
-                        form.nvars()
-                    )),
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok(Slice::on(form, &coordinates))
-        }
-    }
 }

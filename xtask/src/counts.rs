@@ -11,7 +11,7 @@ use solver_gen::monodromy::{
     GraphState, LoopCheckpointHook, MonodromyOptions, MonodromyResult, Progress, ProgressHook,
 };
 use solver_gen::prior::Prior;
-use solver_gen::trace_test::start_data_at;
+use solver_gen::trace_test::{start_data_at, TraceOn};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -325,7 +325,7 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
 fn solve(
     job: &Job,
     seed: u64,
-    trace: bool,
+    trace: Option<&TraceOn>,
     stagnation_loops: usize,
     hooks: Hooks,
 ) -> Result<Outcome, String> {
@@ -334,7 +334,7 @@ fn solve(
         .map_err(|e| e.to_string())?;
     let name = format!("{}_M{}_class{}", prior, job.row.views, job.class);
     let clock = Clock::start();
-    let saved = if trace {
+    let saved = if trace.is_some() {
         None
     } else {
         load_graph(&hooks.graph)?
@@ -344,16 +344,20 @@ fn solve(
         seed,
         stagnation_loops,
         progress: Some(hooks.progress),
-        checkpoint: (!trace).then(|| {
+        checkpoint: trace.is_none().then(|| {
             generate::checkpointer(&form, &form.dropped_names(), seed, &name, &hooks.partial)
         }),
-        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, None, earlier, clock)),
+        loop_checkpoint: trace
+            .is_none()
+            .then(|| graph_saver(&hooks.graph, None, earlier, clock)),
         ..Default::default()
     };
     let second = |first: FirstGraph| MonodromyOptions {
         seed: counts::second_seed(seed),
         checkpoint: None,
-        loop_checkpoint: (!trace).then(|| graph_saver(&hooks.graph, Some(first), earlier, clock)),
+        loop_checkpoint: trace
+            .is_none()
+            .then(|| graph_saver(&hooks.graph, Some(first), earlier, clock)),
         ..opts.clone()
     };
     if let Some(SavedGraph {
@@ -393,7 +397,7 @@ fn solve(
             state.solutions.len()
         );
         (generate::resume(&form, state, &opts)?, None)
-    } else if !trace && hooks.partial.exists() {
+    } else if trace.is_none() && hooks.partial.exists() {
         let saved = generate::load_start_data_of(&form, &hooks.partial)?;
         if saved.seed != seed {
             return Err(format!(
@@ -458,7 +462,8 @@ fn solve(
         solutions: first.count as u64,
         certified: report.as_ref().is_some_and(|t| t.certifies()),
         trace_residual: report.as_ref().map(|t| t.residual),
-        trace_residual_wide: report.map(|t| t.wide_residual),
+        trace_residual_wide: report.as_ref().map(|t| t.wide_residual),
+        trace_coordinates: report.map(|t| t.coordinates),
         paths_tracked: first.paths as u64,
         failed_paths: first.failed as u64,
         edge_conflicts: first.conflicts as u64,
@@ -488,6 +493,7 @@ fn outcome(
         certified: false,
         trace_residual: None,
         trace_residual_wide: None,
+        trace_coordinates: None,
         paths_tracked: (first.paths + more.paths_tracked) as u64,
         failed_paths: (first.failed + more.failed_paths) as u64,
         edge_conflicts: (first.conflicts + more.edge_conflicts) as u64,
@@ -517,9 +523,10 @@ pub fn run_counts(
     out: &Path,
     seed: u64,
     certify: Option<counts::Finished>,
+    trace_on: &TraceOn,
     stagnation_loops: usize,
 ) -> Result<(), String> {
-    let trace = certify.is_some();
+    let trace = certify.is_some().then_some(trace_on);
     let jobs = jobs(sel)?;
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())

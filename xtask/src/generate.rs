@@ -7,7 +7,7 @@ use solver_gen::codegen::{self, SolverSpec};
 use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{CheckpointHook, MonodromyOptions};
 use solver_gen::trace_test::{
-    extend_formulation, resume_formulation, solve_formulation_with, start_data,
+    extend_formulation, resume_formulation, solve_formulation_with, start_data, TraceOn,
 };
 use solvers::generated;
 use solvers::homotopy::System;
@@ -69,7 +69,7 @@ pub fn resume(
 pub fn solve(
     form: &Formulation,
     opts: &MonodromyOptions,
-    certify: bool,
+    certify: Option<&TraceOn>,
 ) -> Result<
     (
         solver_gen::monodromy::MonodromyResult,
@@ -81,14 +81,15 @@ pub fn solve(
 }
 
 /// Start data of `form` by monodromy ([`solve`], seed `opts.seed`; `dropped` in SM notation,
-/// recorded in the file). With `trace`, certified complete by the trace test or refused
+/// recorded in the file). With `trace`, certified complete by the trace test on those
+/// unknowns or refused
 /// (docs/homotopy.md §Trace test); without, the count is monodromy's stagnation count and the
 /// data record `trace_residual: NaN`. The data are named after the prior; callers rename them.
 pub fn monodromy_start_data(
     form: &Formulation,
     dropped: &[String],
     opts: &MonodromyOptions,
-    trace: bool,
+    trace: Option<&TraceOn>,
 ) -> Result<StartData, String> {
     let (result, report) = solve(form, opts, trace)?;
     if let Some(report) = report.as_ref().filter(|t| !t.certifies()) {
@@ -231,6 +232,10 @@ pub struct GenerateArgs {
     /// monodromy's stagnation count and the file records `trace_residual: NaN`.
     #[arg(long)]
     pub trace: bool,
+    /// With --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`, or
+    /// 0-based indices like `2`; docs/homotopy.md §One intrinsic).
+    #[arg(long, default_value = "intrinsics", requires = "trace")]
+    pub trace_on: TraceOn,
 }
 
 /// The workspace root (this crate lives in `<root>/xtask`).
@@ -313,7 +318,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         let mut data = if partial.exists() && !args.trace {
             resume_partial(&form, &dropped, &partial, &opts)
         } else {
-            monodromy_start_data(&form, &dropped, &opts, args.trace)
+            monodromy_start_data(&form, &dropped, &opts, args.trace.then_some(&args.trace_on))
         }
         .map_err(|e| format!("{name}: {e}"))?;
         data.name = name.clone();

@@ -28,6 +28,10 @@ pub struct MonodromyArgs {
     /// Certify with the trace test (docs/homotopy.md §Trace test; costly for large systems).
     #[arg(long)]
     pub trace: bool,
+    /// With --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`, or
+    /// 0-based indices like `2`; docs/homotopy.md §One intrinsic).
+    #[arg(long, default_value = "intrinsics", requires = "trace")]
+    pub trace_on: solver_gen::trace_test::TraceOn,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -129,7 +133,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             )?;
             (result, None)
         }
-        None => crate::generate::solve(&form, &opts, args.trace)?,
+        None => crate::generate::solve(&form, &opts, args.trace.then_some(&args.trace_on))?,
     };
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save {

@@ -396,7 +396,7 @@ pub fn run_monodromy(
         message,
     };
     let mut data =
-        monodromy_start_data(&form, &form.dropped_names(), opts, false).map_err(failed)?;
+        monodromy_start_data(&form, &form.dropped_names(), opts, None).map_err(failed)?;
     data.name = label.clone();
     let path = dir_file(problem, class, dir)?;
     save_start_data(&data, &path).map_err(failed)?;

@@ -61,6 +61,11 @@ pub struct Args {
     /// to the test, or to try another seed's luck); certified classes are kept.
     #[arg(long, requires = "trace")]
     retry_uncertified: bool,
+    /// With --counts --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`,
+    /// or 0-based indices like `2`, the same for every class selected; docs/homotopy.md §One
+    /// intrinsic). Recorded in each result file as `trace_coordinates`.
+    #[arg(long, default_value = "intrinsics", requires = "trace")]
+    trace_on: solver_gen::trace_test::TraceOn,
     /// With --counts: stop a class's monodromy after this many consecutive new loops without a
     /// new solution (recorded in each result file; `solver_gen::counts::COUNTS_STAGNATION_LOOPS`,
     /// docs/tables/README.md).
@@ -105,6 +110,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 (true, false) => Some(solver_gen::counts::Finished::TraceTested),
                 (true, true) => Some(solver_gen::counts::Finished::Certified),
             },
+            &args.trace_on,
             args.stagnation_loops,
         );
     }

@@ -7,6 +7,7 @@ fn fake_solve(job: &Job, seed: u64) -> Result<Outcome, String> {
         certified: true,
         trace_residual: Some(1e-15),
         trace_residual_wide: Some(3e-16),
+        trace_coordinates: Some(vec![0]),
         paths_tracked: 1,
         failed_paths: 0,
         stagnation_loops: 2,

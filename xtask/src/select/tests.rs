@@ -190,6 +190,7 @@ fn fguv0_classes_tie_at_2313_by_sm_table_6_unless_a_certified_count_says_otherwi
             certified,
             trace_residual: certified.then_some(1e-12),
             trace_residual_wide: certified.then_some(3e-13),
+            trace_coordinates: certified.then(|| vec![0]),
             paths_tracked: 0,
             stagnation_loops: Some(2),
             failed_paths: Some(0),
