@@ -868,69 +868,6 @@ fn solution_set(points: &[Vec<C64>], n: usize) -> SolutionSet {
     set
 }
 
-/// Divisor of the step-size cap and of the predictor's error target for the pencil paths
-/// that failed or met another path's endpoint ([`pencil_fibre`]): ten times shorter steps, a
-/// hundred times tighter predictions (`O(h⁴)` for Padé(2, 1)), so a path that jumped between
-/// two close branches stays on its own.
-pub const CAREFUL_FACTOR: f64 = 10.0;
-
-/// The pencil's endpoints from `starts` along `path`, and the paths tracked: every path that
-/// fails, or ends on a point another path reached, is tracked again with
-/// [`CAREFUL_FACTOR`]-tighter steps (all paths of such a group, since either may have
-/// jumped), and its careful result replaces the first when it succeeds. The caller still
-/// checks the fibre: what stays lost or merged makes the run lost.
-fn pencil_fibre<S: System + ?Sized>(
-    pencil: &TracePencil<'_, S>,
-    starts: &[Vec<C64>],
-    path: &ParameterPath,
-    tracker: &solvers::homotopy::TrackerOptions,
-) -> Result<(Vec<solvers::homotopy::PathResult>, usize), Error> {
-    let homotopy = |e: solvers::homotopy::HomotopyError| Error::Homotopy(e.to_string());
-    let mut res = track_all(pencil, starts, path, tracker).map_err(homotopy)?;
-    let mut paths = res.iter().map(|r| r.attempts).sum::<usize>();
-    let suspects = suspects(&res, pencil.curve.n() + 1);
-    if !suspects.is_empty() {
-        let careful = solvers::homotopy::TrackerOptions {
-            max_step: tracker.max_step / CAREFUL_FACTOR,
-            predictor_error_target: tracker.predictor_error_target
-                / (CAREFUL_FACTOR * CAREFUL_FACTOR),
-            max_steps: tracker.max_steps * CAREFUL_FACTOR as usize,
-            ..tracker.clone()
-        };
-        let again: Vec<Vec<C64>> = suspects.iter().map(|&i| starts[i].clone()).collect();
-        let redone = track_all(pencil, &again, path, &careful).map_err(homotopy)?;
-        paths += redone.iter().map(|r| r.attempts).sum::<usize>();
-        for (&i, r) in suspects.iter().zip(redone) {
-            if r.is_success() {
-                res[i] = r;
-            }
-        }
-    }
-    Ok((res, paths))
-}
-
-/// The paths of `res` that failed or share an endpoint with another (every member of such a
-/// group), in increasing order.
-fn suspects(res: &[solvers::homotopy::PathResult], n: usize) -> Vec<usize> {
-    let mut fibre = SolutionSet::new(n, DEDUP_TOL, 0);
-    let mut first_at: Vec<usize> = Vec::new();
-    let mut suspect = vec![false; res.len()];
-    for (i, r) in res.iter().enumerate() {
-        if !r.is_success() {
-            suspect[i] = true;
-            continue;
-        }
-        let (j, new) = fibre.insert_index(r.x.clone());
-        if new {
-            first_at.push(i);
-        } else {
-            suspect[i] = true;
-            suspect[first_at[j]] = true;
-        }
-    }
-    (0..res.len()).filter(|&i| suspect[i]).collect()
-}
-
 /// Pencil runs per check: a run that lost a path, or whose endpoints over `±τ` are not
 /// pairwise distinct, is repeated towards a `τ` of another phase (the trace needs every point
 /// of both fibres; another phase moves the paths away from the branch points of `ψ` the lost
@@ -974,8 +911,9 @@ fn pencil_trace<S: System + ?Sized>(
         lost = 0;
         for target in [tau, -tau, tau * 4.0, -tau * 4.0] {
             let path = ParameterPath::segment(vec![Z], vec![target]);
-            let (res, tracked) = pencil_fibre(pencil, &starts, &path, &tracker)?;
-            paths += tracked;
+            let res = track_all(pencil, &starts, &path, &tracker)
+                .map_err(|e| Error::Homotopy(e.to_string()))?;
+            paths += res.iter().map(|r| r.attempts).sum::<usize>();
             let mut fibre = SolutionSet::new(n + 1, DEDUP_TOL, 0);
             lost += res
                 .iter()
@@ -1358,36 +1296,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// The pencil paths tracked again carefully: the failed ones and every member of a group
-    /// that met at one endpoint, not the paths with endpoints of their own.
-    #[test]
-    fn suspects_are_the_failed_paths_and_every_path_of_a_merged_endpoint() {
-        let end = |status, a: f64| solvers::homotopy::PathResult {
-            status,
-            x: vec![C64::new(a, 1.0), C64::new(-a, 0.5)],
-            t: 1.0,
-            steps: 1,
-            rejected: 0,
-            residual: 0.0,
-            accuracy: 0.0,
-            condition: 1.0,
-            attempts: 1,
-            detour: 0,
-        };
-        let ok = PathStatus::Success;
-        let res = [
-            end(ok, 1.0),
-            end(ok, 2.0),
-            end(PathStatus::MaxSteps, 3.0),
-            end(ok, 1.0 + 1e-14),
-            end(ok, 4.0),
-            end(ok, 1.0),
-            end(ok, 2.5),
-        ];
-        assert_eq!(suspects(&res, 2), vec![0, 2, 3, 5]);
-        assert!(suspects(&res[..2], 2).is_empty());
     }
 
     /// `--trace-on` parses to the slices it names: the intrinsics, every unknown, or a list,
