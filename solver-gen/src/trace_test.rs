@@ -146,21 +146,16 @@ pub enum TraceOn {
 }
 
 impl TraceOn {
-    /// The slice of `form`; an error when an unknown is out of range.
+    /// The slice of `form`, checked as the trace test checks it (so a bad list fails before
+    /// any monodromy runs).
     pub fn slice(&self, form: &crate::formulation::Formulation) -> Result<Slice, Error> {
-        Ok(match self {
+        let slice = match self {
             TraceOn::Intrinsics => Slice::of(form),
             TraceOn::All => Slice::all(form.nvars()),
-            TraceOn::Unknowns(j) => {
-                if let Some(bad) = j.iter().find(|&&j| j >= form.nvars()) {
-                    return Err(Error::Homotopy(format!(
-                        "the trace test's unknown {bad} is out of range: the system has {} unknowns",
-                        form.nvars()
-                    )));
-                }
-                Slice::on(form, j)
-            }
-        })
+            TraceOn::Unknowns(j) => Slice::on(form, j),
+        };
+        slice.check(form.nvars())?;
+        Ok(slice)
     }
 }
 

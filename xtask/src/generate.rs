@@ -82,9 +82,8 @@ pub fn solve(
 
 /// Start data of `form` by monodromy ([`solve`], seed `opts.seed`; `dropped` in SM notation,
 /// recorded in the file). With `trace`, certified complete by the trace test on those
-/// unknowns or refused
-/// (docs/homotopy.md §Trace test); without, the count is monodromy's stagnation count and the
-/// data record `trace_residual: NaN`. The data are named after the prior; callers rename them.
+/// unknowns or refused (docs/homotopy.md §Trace test); without, the count is monodromy's
+/// stagnation count and the data record `trace_residual: NaN`. The data are named after the prior; callers rename them.
 pub fn monodromy_start_data(
     form: &Formulation,
     dropped: &[String],
