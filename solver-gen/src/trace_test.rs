@@ -65,7 +65,10 @@ use crate::monodromy::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use solvers::homotopy::{track, track_all, Cdd, ParameterPath, PathStatus, Series, System, C64};
+use solvers::homotopy::{
+    track, track_all, Cdd, ParameterPath, PathStatus, Series, System, TrackerOptions, C64,
+    RESOLVABLE_CONDITION,
+};
 use std::cell::RefCell;
 
 /// Modulus of the pencil value `τ`: large enough that the trace of an incomplete set bends
@@ -759,7 +762,7 @@ pub fn trace_test<S: System + ?Sized>(
         &slices,
         &z_star,
         &ParameterPath::segment(q_star, q.clone()),
-        &opts.tracker,
+        &witness_tracker(&opts.tracker),
     )
     .map_err(|e| Error::Homotopy(e.to_string()))?;
     if moved.status != PathStatus::Success {
@@ -773,6 +776,7 @@ pub fn trace_test<S: System + ?Sized>(
         node_sampler: None,
         checkpoint: None,
         max_edges: opts.max_edges.max(SLICE_MAX_EDGES),
+        tracker: witness_tracker(&opts.tracker),
         ..opts.clone()
     };
     let pencil = TracePencil {
@@ -843,6 +847,22 @@ pub fn trace_test<S: System + ?Sized>(
     }
 }
 
+/// The tracker settings of the witness search and the pencil: `tracker` with the bound on the
+/// condition of an endpoint raised to [`RESOLVABLE_CONDITION`], the largest at which a
+/// converged refinement shows the endpoint accurate. Every point these paths end at lies at
+/// generic complex values (slice nodes, the pencil's `±τ`) and is regular; what the trace needs
+/// is each endpoint *accurate*, not well conditioned, and an inaccurate one could only raise
+/// the residual. Measured on Table 1 1g0v0 M = 2 on `(G, λ₁₂)`: the pencil paths lost under
+/// [`SINGULAR_CONDITION_AT_NODES`](solvers::homotopy::SINGULAR_CONDITION_AT_NODES) ended with
+/// scaled condition 1.6e14–1.8e15 and accuracy 1.4e-15–2.9e-14, and every check of the last
+/// rounds lost one (docs/homotopy.md §Ill-conditioned witnesses).
+fn witness_tracker(tracker: &TrackerOptions) -> TrackerOptions {
+    TrackerOptions {
+        singular_condition: RESOLVABLE_CONDITION,
+        ..tracker.clone()
+    }
+}
+
 /// `W_ℓ` closed under `H` (σ fixes `x_J` and `λ`, so it maps slice points to slice points).
 fn closed_under(wl: &[Vec<C64>], h: &[Vec<usize>], n: usize) -> Vec<Vec<C64>> {
     let mut set = solution_set(wl, n);
@@ -892,9 +912,9 @@ fn pencil_trace<S: System + ?Sized>(
         .collect();
     // Only the fibres' sums matter, not which start reaches which point: bent re-runs are
     // allowed, and the endpoints are checked to be distinct instead.
-    let tracker = solvers::homotopy::TrackerOptions {
+    let tracker = TrackerOptions {
         rerun_bend: true,
-        ..opts.tracker.clone()
+        ..witness_tracker(&opts.tracker)
     };
     // The traced coordinates: x_J and λ.
     let traced: Vec<usize> = pencil.coords.iter().copied().chain([n]).collect();
@@ -1128,7 +1148,7 @@ fn generic_base<S: System + ?Sized>(
     x: &[C64],
     sampler: &NodeSampler,
     rng: &mut ChaCha8Rng,
-    tracker: &solvers::homotopy::TrackerOptions,
+    tracker: &TrackerOptions,
 ) -> Result<(Vec<C64>, Vec<C64>), Error> {
     for _ in 0..BASE_ATTEMPTS {
         let base = sampler(rng);

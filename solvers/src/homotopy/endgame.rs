@@ -38,6 +38,17 @@ pub const SINGULAR_CONDITION: f64 = 1e10;
 /// (docs/homotopy.md §Endgame and singular policy): with `1e10`, seven of the 2313 solutions were
 /// never accepted in five runs, a resumed run with `1e14` found five of them in one loop.
 pub const SINGULAR_CONDITION_AT_NODES: f64 = 1e14;
+/// Scaled condition up to which a converged refinement shows an endpoint *accurate*, however
+/// ill-conditioned: `κ·u ≤ 1/4` with the unit roundoff `u = ε/2`. Newton with double-double
+/// residuals and an f64 factorisation (backward error `~u` per entry, `Ĵ = J + ΔJ`) maps an
+/// error `e` to the correction `(I + J⁻¹ΔJ)⁻¹e`, within a factor `1 ± κu` of `e`: at
+/// `κu ≤ 1/4` (the refinement's contraction factor) a correction below `final_tol` bounds the
+/// error by `4/3` of it; past `κu = 1` the perturbed factorisation may shrink the near-null
+/// direction, and a small correction says nothing. For paths whose every endpoint is regular
+/// and only accuracy matters (the trace test's witness paths, `solver_gen::trace_test`);
+/// [`SINGULAR_CONDITION_AT_NODES`] keeps a 20× margin below it. Test
+/// `endpoints_up_to_the_resolvable_condition_are_accurate`.
+pub const RESOLVABLE_CONDITION: f64 = 0.25 / (f64::EPSILON / 2.0);
 /// Relative Newton tolerance of the refinement at `t = 1` (and of the start check): a few ulps
 /// times a moderate condition number.
 pub const FINAL_TOL: f64 = 1e-13;

@@ -548,6 +548,43 @@ fn roots_with_condition_1e12_are_resolved_with_extended_residuals() {
     assert!(err < 1e-14, "endpoint {err:.1e} from the root");
 }
 
+/// `RESOLVABLE_CONDITION` (the trace test's witness paths) accepts what a converged
+/// refinement resolves. On the constant path at the root `(1/2, 1/√2)`: at `δ = 2⁻⁴⁷`
+/// (`κ ≈ 7e14`, past `SINGULAR_CONDITION_AT_NODES`) Newton with double-double residuals
+/// contracts (`κ·u ≈ 0.04`) and the endpoint is the root to an ulp; at `δ = 2⁻⁵²` (`κ ≈ 2.5e16`,
+/// `κ·u ≈ 3`) a small correction no longer bounds the error, and the endpoint is singular.
+#[test]
+fn endpoints_up_to_the_resolvable_condition_are_accurate() {
+    let resolvable = TrackerOptions {
+        singular_condition: RESOLVABLE_CONDITION,
+        ..TrackerOptions::default()
+    };
+    let at_nodes = TrackerOptions {
+        singular_condition: SINGULAR_CONDITION_AT_NODES,
+        ..TrackerOptions::default()
+    };
+    let y1 = [c(0.25, 0.0), c(0.5, 0.0)];
+    let root = [c(0.5, 0.0), c(0.5f64.sqrt(), 0.0)];
+    let at_root = |exponent: f64, opts: &TrackerOptions| {
+        let sys = IllConditioned {
+            delta: exponent.exp2(),
+        };
+        let p1 = vec![y1[0] + y1[1], y1[0] + y1[1] * (1.0 + sys.delta)];
+        let path = ParameterPath::segment(p1.clone(), p1);
+        track(&sys, &root, &path, opts).unwrap()
+    };
+    let r = at_root(-47.0, &at_nodes);
+    assert_eq!(r.status, PathStatus::Singular, "{r:?}");
+    let r = at_root(-47.0, &resolvable);
+    assert!(r.is_success(), "{r:?}");
+    assert!(r.condition > SINGULAR_CONDITION_AT_NODES, "{r:?}");
+    let err = error_to(&r.x, &y1);
+    assert!(err < 1e-15, "endpoint {err:.1e} from the root");
+    let r = at_root(-52.0, &resolvable);
+    assert_eq!(r.status, PathStatus::Singular, "{r:?}");
+    assert!(r.condition > RESOLVABLE_CONDITION, "{r:?}");
+}
+
 /// `F(x; p) = p·x − 1`, whose root `1/p` is infinite where `p = 0`; one projective group.
 struct Reciprocal;
 
