@@ -847,15 +847,16 @@ pub fn trace_test<S: System + ?Sized>(
     }
 }
 
-/// The tracker settings of the witness search and the pencil: `tracker` with the bound on the
-/// condition of an endpoint raised to [`RESOLVABLE_CONDITION`], the largest at which a
-/// converged refinement shows the endpoint accurate. Every point these paths end at lies at
-/// generic complex values (slice nodes, the pencil's `±τ`) and is regular; what the trace needs
-/// is each endpoint *accurate*, not well conditioned, and an inaccurate one could only raise
-/// the residual. Measured on Table 1 1g0v0 M = 2 on `(G, λ₁₂)`: the pencil paths lost under
+/// The tracker settings of the witness search: `tracker` with the bound on the condition of an
+/// endpoint raised to [`RESOLVABLE_CONDITION`], the largest at which a converged refinement
+/// shows the endpoint accurate. Every point the search ends at lies at generic complex values
+/// (slice nodes) and is regular; a witness needs to be *accurate*, not well conditioned, and an
+/// inaccurate one could only be a near-duplicate that keeps the trace from certifying. (The
+/// pencil bounds nothing: its residual tests the endpoints, [`pencil_trace`].) Measured on
+/// Table 1 1g0v0 M = 2 on `(G, λ₁₂)`: the pencil paths lost under
 /// [`SINGULAR_CONDITION_AT_NODES`](solvers::homotopy::SINGULAR_CONDITION_AT_NODES) ended with
-/// scaled condition 1.6e14–1.8e15 and accuracy 1.4e-15–2.9e-14, and every check of the last
-/// rounds lost one (docs/homotopy.md §Ill-conditioned witnesses).
+/// scaled condition 1.6e14–1.5e18 and refinements converged to 1e-15–3e-14
+/// (docs/homotopy.md §Ill-conditioned witnesses).
 fn witness_tracker(tracker: &TrackerOptions) -> TrackerOptions {
     TrackerOptions {
         singular_condition: RESOLVABLE_CONDITION,
@@ -911,10 +912,15 @@ fn pencil_trace<S: System + ?Sized>(
         .chain(witnesses.iter().cloned())
         .collect();
     // Only the fibres' sums matter, not which start reaches which point: bent re-runs are
-    // allowed, and the endpoints are checked to be distinct instead.
+    // allowed, and the endpoints are checked to be distinct instead. Nor is an endpoint's
+    // condition bounded: the residual is the test of the endpoints' accuracy, and an
+    // inaccurate one can only raise it (a certificate lost, never a wrong one). Measured on
+    // Table 1 1g0v0 M = 2 on `(G, λ₁₂)`: with an endpoint of scaled condition 1.5e18 accepted,
+    // 1.6e-13 / 7.1e-14 (docs/homotopy.md §Ill-conditioned witnesses).
     let tracker = TrackerOptions {
         rerun_bend: true,
-        ..witness_tracker(&opts.tracker)
+        singular_condition: f64::INFINITY,
+        ..opts.tracker.clone()
     };
     // The traced coordinates: x_J and λ.
     let traced: Vec<usize> = pencil.coords.iter().copied().chain([n]).collect();
