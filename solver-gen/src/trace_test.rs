@@ -852,11 +852,8 @@ pub fn trace_test<S: System + ?Sized>(
 /// shows the endpoint accurate. Every point the search ends at lies at generic complex values
 /// (slice nodes) and is regular; a witness needs to be *accurate*, not well conditioned, and an
 /// inaccurate one could only be a near-duplicate that keeps the trace from certifying. (The
-/// pencil bounds nothing: its residual tests the endpoints, [`pencil_trace`].) Measured on
-/// Table 1 1g0v0 M = 2 on `(G, λ₁₂)`: the pencil paths lost under
-/// [`SINGULAR_CONDITION_AT_NODES`](solvers::homotopy::SINGULAR_CONDITION_AT_NODES) ended with
-/// scaled condition 1.6e14–1.5e18 and refinements converged to 1e-15–3e-14
-/// (docs/homotopy.md §Ill-conditioned witnesses).
+/// pencil bounds nothing: its residual tests the endpoints, [`pencil_trace`];
+/// docs/homotopy.md §Ill-conditioned witnesses.)
 fn witness_tracker(tracker: &TrackerOptions) -> TrackerOptions {
     TrackerOptions {
         singular_condition: RESOLVABLE_CONDITION,

@@ -551,7 +551,7 @@ fn roots_with_condition_1e12_are_resolved_with_extended_residuals() {
 /// `RESOLVABLE_CONDITION` (the trace test's witness paths) accepts what a converged
 /// refinement resolves. On the constant path at the root `(1/2, 1/√2)`: at `δ = 2⁻⁴⁷`
 /// (`κ ≈ 7e14`, past `SINGULAR_CONDITION_AT_NODES`) Newton with double-double residuals
-/// contracts (`κ·u ≈ 0.04`) and the endpoint is the root to an ulp; at `δ = 2⁻⁵²` (`κ ≈ 2.5e16`,
+/// contracts (`κ·u ≈ 0.08`) and the endpoint is the root to an ulp; at `δ = 2⁻⁵²` (`κ ≈ 2.5e16`,
 /// `κ·u ≈ 3`) a small correction no longer bounds the error, and the endpoint is singular.
 #[test]
 fn endpoints_up_to_the_resolvable_condition_are_accurate() {
