@@ -466,6 +466,17 @@ impl<S: System + ?Sized> Curve<'_, S> {
         })
     }
 
+    /// The wrapped system's groups of unknowns and `λ` as a group of its own: the projective
+    /// re-runs of the wrapping systems ([`System::projective_groups`]) homogenise `x` as the
+    /// wrapped system does and `λ` apart.
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        let mut groups = self.sys.projective_groups();
+        if !groups.is_empty() {
+            groups.push(vec![self.n()]);
+        }
+        groups
+    }
+
     /// The first `n` rows of a parameter derivative of a wrapped system: the wrapped systems'
     /// parameters (`a, b` or `t`) do not enter `F`, so they vanish.
     fn zero_rows(&self, out: &mut [C64]) {
@@ -539,6 +550,9 @@ impl<S: System + ?Sized> System for SliceFamily<'_, S> {
         f[n] = affine_series(q[..k].iter().copied(), q[k], z, self.coords);
         ok
     }
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        self.curve.projective_groups()
+    }
 }
 
 /// The trace pencil `T(x, λ; t) = [F(x; p₀ + λv); λ·(a·x_J + b) − t]`, parameter `t`.
@@ -599,6 +613,9 @@ impl<S: System + ?Sized> System for TracePencil<'_, S> {
             .series_rows(&SERIES3, z, f, |s, x, p, f| s.evaluate_series2(x, p, f));
         f[n] = z[n] * self.slice_series(z) - q[0];
         ok
+    }
+    fn projective_groups(&self) -> Vec<Vec<usize>> {
+        self.curve.projective_groups()
     }
 }
 
@@ -857,6 +874,7 @@ pub fn trace_test<S: System + ?Sized>(
 fn witness_tracker(tracker: &TrackerOptions) -> TrackerOptions {
     TrackerOptions {
         singular_condition: RESOLVABLE_CONDITION,
+        rerun_singular: true,
         ..tracker.clone()
     }
 }
@@ -917,6 +935,7 @@ fn pencil_trace<S: System + ?Sized>(
     let tracker = TrackerOptions {
         rerun_bend: true,
         singular_condition: f64::INFINITY,
+        rerun_singular: true,
         ..opts.tracker.clone()
     };
     // The traced coordinates: x_J and λ.
@@ -1318,6 +1337,56 @@ mod tests {
 
     /// `--trace-on` parses to the slices it names: the intrinsics, every unknown, or a list,
     /// which keeps the flips that fix it and the reserve outside it; bad lists are errors.
+    /// The wrappers' projective re-runs homogenise `x` in the formulation's groups and `λ`
+    /// apart, and a witness path tracked in those coordinates ends where the affine one does:
+    /// the groups are a valid homogenisation of the slice family (every degree readable, the
+    /// start liftable), on fguv0's relaxation from a synthetic pair.
+    #[test]
+    fn a_witness_path_in_projective_coordinates_ends_where_the_affine_one_does() {
+        use crate::formulation::{Formulation, Parametrization};
+        use solvers::homotopy::Projective;
+        let form = Formulation::dropping(
+            "fguv0".parse().unwrap(),
+            3,
+            Parametrization::Omega,
+            &["d12_45", "d13_45"],
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let pair = crate::synthetic::pair::<C64, _>(&form, &mut rng);
+        let n = form.nvars();
+        let coords = [0, n];
+        let slices = SliceFamily {
+            curve: Curve {
+                sys: &form,
+                p0: pair.p.clone(),
+                v: random_unit(form.nparams(), &mut rng),
+            },
+            coords: &coords,
+        };
+        let mut groups = form.projective_groups();
+        groups.push(vec![n]);
+        assert_eq!(slices.projective_groups(), groups);
+        let a = random_unit(1, &mut rng);
+        let q_star = vec![a[0], C64::new(1.0, 0.0), -a[0] * pair.x[0]];
+        let q = random_unit(3, &mut rng);
+        let path = ParameterPath::segment(q_star, q);
+        let mut z_star = pair.x.clone();
+        z_star.push(Z);
+        let opts = TrackerOptions {
+            projective: false,
+            ..TrackerOptions::default()
+        };
+        let affine = track(&slices, &z_star, &path, &opts).unwrap();
+        assert_eq!(affine.status, PathStatus::Success);
+        let proj = Projective::new(&slices, &groups, &z_star).unwrap();
+        let lifted = proj.lift(&z_star).unwrap();
+        let r = track(&proj, &lifted, &path, &opts).unwrap();
+        assert_eq!(r.status, PathStatus::Success);
+        let x = proj.project(&r.x);
+        assert!(crate::monodromy::relative_distance(&x, &affine.x) < 1e-10);
+    }
+
     #[test]
     fn trace_on_names_the_slice_of_a_formulation() {
         use crate::formulation::{Formulation, Parametrization};

@@ -250,6 +250,27 @@ fn a_double_root_at_the_end_is_declared_singular() {
     }
 }
 
+/// With [`TrackerOptions::rerun_singular`] a path that ends singular at `t = 1` is re-run
+/// (every affine re-run; `Quadratic` has no projective groups) and a true double root stays
+/// singular: the option can only trade a singular verdict for a refined regular endpoint.
+#[test]
+fn a_singular_end_is_rerun_on_request_and_a_double_root_stays_singular() {
+    let p0 = vec![c(0.8, 0.3), c(0.5, -0.2)];
+    let p1 = vec![c(1.0, 0.0), c(-0.25, 0.0)];
+    let start = vec![quadratic_roots(p0[0], p0[1])[0]];
+    let path = ParameterPath::segment(p0, p1);
+    let once = track(&Quadratic, &start, &path, &TrackerOptions::default()).unwrap();
+    assert_eq!((once.status, once.attempts), (PathStatus::Singular, 1));
+    let opts = TrackerOptions {
+        rerun_singular: true,
+        ..TrackerOptions::default()
+    };
+    let r = track(&Quadratic, &start, &path, &opts).unwrap();
+    assert_eq!(r.status, PathStatus::Singular, "{r:?}");
+    assert_eq!(r.attempts, 1 + RETRIES, "{r:?}");
+    assert!(r.steps > once.steps);
+}
+
 /// `a = 1`, `b` from `−1 + i·h` to `1 + i·h`: the segment passes the branch point `b = −1/4` of
 /// [`Quadratic`] at height `h` (through it for `h = 0`). The start roots, the path and `p₁`.
 fn quadratic_segment(h: f64) -> (Vec<Vec<C64>>, ParameterPath, Vec<C64>) {

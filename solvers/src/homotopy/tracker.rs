@@ -187,6 +187,13 @@ pub struct TrackerOptions {
     /// same parameter path, so the endpoint is the one the affine path leads to: right after a
     /// first attempt that stops at infinity, otherwise after the affine re-runs.
     pub projective: bool,
+    /// Whether a path that reaches `t = 1` and ends [`Singular`](PathStatus::Singular) is
+    /// re-run like a failed one (the affine re-runs, then the projective one). Off by default:
+    /// at real or special targets a singular endpoint is a diagnosis. On where every endpoint
+    /// is regular and a singular verdict is a refinement that failed in these coordinates
+    /// (the trace test's witness paths at generic complex slices; docs/homotopy.md §Singular
+    /// witnesses re-run).
+    pub rerun_singular: bool,
 }
 
 impl Default for TrackerOptions {
@@ -212,6 +219,7 @@ impl Default for TrackerOptions {
             detour: false,
             seed: 0x5eed,
             projective: true,
+            rerun_singular: false,
         }
     }
 }
@@ -577,7 +585,7 @@ fn track_near_segment<S: System + ?Sized>(
     index: u64,
 ) -> Result<PathResult, HomotopyError> {
     let first = track_affine(system, ws, start, path, opts, index, None)?;
-    if !worth_rerunning(first.status, first.t) {
+    if !worth_rerunning(first.status, first.t, opts) {
         return Ok(first);
     }
     let projective_first = opts.projective && first.status == PathStatus::AtInfinity;
@@ -586,7 +594,7 @@ fn track_near_segment<S: System + ?Sized>(
     } else {
         track_affine(system, ws, start, path, opts, index, Some(&first))?
     };
-    if !opts.projective || !worth_rerunning(affine.status, affine.t) {
+    if !opts.projective || !worth_rerunning(affine.status, affine.t, opts) {
         return Ok(affine);
     }
     match track_projective(system, start, path, opts, index)? {
@@ -640,11 +648,12 @@ fn lost_on_the_way(status: PathStatus) -> bool {
 }
 
 /// Whether a path ending with `status` at `t` is re-run: a failure, a path at infinity (it
-/// may only pass near infinity), or a singular stop before `t = 1`.
-fn worth_rerunning(status: PathStatus, t: f64) -> bool {
+/// may only pass near infinity), or a singular stop before `t = 1` (at `t = 1` too with
+/// [`TrackerOptions::rerun_singular`]).
+fn worth_rerunning(status: PathStatus, t: f64, opts: &TrackerOptions) -> bool {
     lost_on_the_way(status)
         || status == PathStatus::AtInfinity
-        || status == PathStatus::Singular && t < 1.0
+        || status == PathStatus::Singular && (t < 1.0 || opts.rerun_singular)
 }
 
 /// The work of a tracking run (steps, rejected steps, attempts), to add to the result of
@@ -698,10 +707,10 @@ fn track_projective<S: System + ?Sized>(
     };
     let mut pws = Workspace::new(&proj);
     let mut r = track_affine(&proj, &mut pws, &lifted, path, opts, index, None)?;
-    if worth_rerunning(r.status, r.t) {
+    if worth_rerunning(r.status, r.t, opts) {
         r = track_affine(&proj, &mut pws, &lifted, path, opts, index, Some(&r))?;
     }
-    if worth_rerunning(r.status, r.t) {
+    if worth_rerunning(r.status, r.t, opts) {
         return Ok(Err(Work::of(&r)));
     }
     let x = proj.project(&r.x);
@@ -753,7 +762,7 @@ fn track_affine<S: System + ?Sized>(
             extendable,
             &mut counters,
         );
-        if first.is_none() || !worth_rerunning(status, t) || attempts > opts.retries {
+        if first.is_none() || !worth_rerunning(status, t, opts) || attempts > opts.retries {
             let mut r = result(&hom, ws, status, t, &counters, attempts, opts);
             r.detour = run.side;
             return Ok(r);
