@@ -60,8 +60,8 @@
 
 use crate::error::Error;
 use crate::monodromy::{
-    negated, random_node, scale, Monodromy, MonodromyOptions, MonodromyResult, NodeSampler,
-    SolutionSet, DEDUP_TOL,
+    negated, random_node, scale, GraphState, Monodromy, MonodromyOptions, MonodromyResult,
+    NodeSampler, SolutionSet, DEDUP_TOL,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -724,6 +724,38 @@ pub fn trace_test<S: System + ?Sized>(
     slice: &Slice,
     opts: &MonodromyOptions,
 ) -> Result<TraceReport, Error> {
+    trace_test_continuing(sys, p0, w0, slice, opts, None).map(|(report, _)| report)
+}
+
+/// The witness search of a [`trace_test`], kept so that a later test of the same curve goes
+/// on with it. `W_ℓ = C ∩ {ℓ = 0}` depends on the base `p₀`, the direction `v` and the slice
+/// `ℓ`, not on `W₀`: a round of [`solve_certified`] whose base is unchanged (its fibre may
+/// have grown) continues the search where the last round stopped, with another
+/// [`SLICE_MAX_EDGES`] of edges, instead of starting over on a new curve (docs/homotopy.md
+/// §Witness searches go on across rounds).
+#[derive(Clone, Debug)]
+pub struct WitnessSearch {
+    p0: Vec<C64>,
+    v: Vec<C64>,
+    q: Vec<C64>,
+    coordinates: Vec<usize>,
+    symmetries: Vec<Vec<usize>>,
+    state: GraphState,
+}
+
+/// [`trace_test`], continuing the witness search `earlier` when it was made on this curve
+/// (same base `p₀`, slice coordinates and symmetries `H`; otherwise a new search as in
+/// [`trace_test`], whose direction and slice are drawn from `opts.seed`). Returns the report
+/// and the search to continue next time (`None` when the last search jumped, or no slice
+/// separates the fibre).
+pub fn trace_test_continuing<S: System + ?Sized>(
+    sys: &S,
+    p0: &[C64],
+    w0: &[Vec<C64>],
+    slice: &Slice,
+    opts: &MonodromyOptions,
+    earlier: Option<WitnessSearch>,
+) -> Result<(TraceReport, Option<WitnessSearch>), Error> {
     let n = sys.nvars();
     let seed_x = w0
         .first()
@@ -754,11 +786,13 @@ pub fn trace_test<S: System + ?Sized>(
     };
     if separation <= DEDUP_TOL {
         // No trace in these coordinates can certify (TraceReport::separation).
-        return Ok(report([f64::INFINITY; 2], 0, 0, 0, 0, 0, 0));
+        return Ok((report([f64::INFINITY; 2], 0, 0, 0, 0, 0, 0), None));
     }
     let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
-    let v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
+    let earlier = earlier.filter(|e| e.p0 == p0 && e.coordinates == coords && e.symmetries == h);
+    let drawn_v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
+    let v = earlier.as_ref().map_or(drawn_v, |e| e.v.clone());
     let curve = || Curve {
         sys,
         p0: p0.to_vec(),
@@ -772,22 +806,27 @@ pub fn trace_test<S: System + ?Sized>(
     let a_star = random_unit(k, &mut rng);
     let mut q_star = a_star.clone();
     q_star.push(-affine(&a_star, Z, seed_x, coords));
-    let q: Vec<C64> = random_unit(k + 1, &mut rng);
+    let drawn_q: Vec<C64> = random_unit(k + 1, &mut rng);
+    let q = earlier.as_ref().map_or(drawn_q, |e| e.q.clone());
     let mut z_star = seed_x.clone();
     z_star.push(Z);
-    let moved = track(
-        &slices,
-        &z_star,
-        &ParameterPath::segment(q_star, q.clone()),
-        &witness_tracker(&opts.tracker),
-    )
-    .map_err(|e| Error::Homotopy(e.to_string()))?;
-    if moved.status != PathStatus::Success {
-        return Err(Error::Homotopy(format!(
-            "could not move the seed to a generic slice ({:?})",
-            moved.status
-        )));
-    }
+    // The seed witness of a new search: the seed point moved to the generic slice q.
+    let seed_witness = || -> Result<Vec<C64>, Error> {
+        let moved = track(
+            &slices,
+            &z_star,
+            &ParameterPath::segment(q_star.clone(), q.clone()),
+            &witness_tracker(&opts.tracker),
+        )
+        .map_err(|e| Error::Homotopy(e.to_string()))?;
+        if moved.status != PathStatus::Success {
+            return Err(Error::Homotopy(format!(
+                "could not move the seed to a generic slice ({:?})",
+                moved.status
+            )));
+        }
+        Ok(moved.x)
+    };
     let slice_opts = MonodromyOptions {
         seed: opts.seed ^ 0x0051_1ce5,
         node_sampler: None,
@@ -812,13 +851,28 @@ pub fn trace_test<S: System + ?Sized>(
     let mut paths = 1;
     let mut checks = 0;
     let mut jumps = 0;
+    let mut carried = earlier.map(|e| e.state);
     'search: loop {
         let search_opts = MonodromyOptions {
             seed: slice_opts.seed.wrapping_add(jumps as u64),
             foreign_symmetries: foreign.clone(),
             ..slice_opts.clone()
         };
-        let mut wl = Monodromy::new(&slices, &q, &moved.x, &search_opts)?;
+        // The paths of an earlier round's search are that round's, not this one's.
+        let mut earlier_paths = 0;
+        let mut wl = match carried.take() {
+            Some(mut state) => {
+                earlier_paths = state.paths;
+                state.stagnant = 0;
+                let resumed = MonodromyOptions {
+                    seed: state.seed,
+                    max_edges: state.edges + slice_opts.max_edges,
+                    ..search_opts
+                };
+                Monodromy::from_state(&slices, &state, &resumed)?
+            }
+            None => Monodromy::new(&slices, &q, &seed_witness()?, &search_opts)?,
+        };
         // The witnesses, residuals and lost paths of the last check.
         let mut checked: Option<(usize, [f64; 2], usize)> = None;
         for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate() {
@@ -826,21 +880,14 @@ pub fn trace_test<S: System + ?Sized>(
             let searched = wl.result();
             if searched.foreign_pairs > 0 {
                 jumps += 1;
-                paths += searched.paths_tracked;
+                paths += searched.paths_tracked - earlier_paths;
                 if jumps < SLICE_SEARCHES {
                     continue 'search;
                 }
                 // The last search jumped too: its witnesses may mix components.
                 let e = searched.solutions.len();
-                return Ok(report(
-                    [f64::INFINITY; 2],
-                    e,
-                    paths,
-                    0,
-                    checks,
-                    stagnation,
-                    jumps,
-                ));
+                let r = report([f64::INFINITY; 2], e, paths, 0, checks, stagnation, jumps);
+                return Ok((r, None));
             }
             let witnesses = closed_under(&searched.solutions, &h, n + 1);
             // The witnesses only grow, so an unchanged count is an unchanged set.
@@ -856,8 +903,17 @@ pub fn trace_test<S: System + ?Sized>(
                 || level + 1 == SLICE_CHECK_LOOPS.len()
                 || !wl.can_grow()
             {
-                let paths = paths + searched.paths_tracked;
-                return Ok(report(residuals, e, paths, lost, checks, stagnation, jumps));
+                let paths = paths + searched.paths_tracked - earlier_paths;
+                let search = WitnessSearch {
+                    p0: p0.to_vec(),
+                    v: v.clone(),
+                    q: q.clone(),
+                    coordinates: coords.to_vec(),
+                    symmetries: h.clone(),
+                    state: wl.state(),
+                };
+                let r = report(residuals, e, paths, lost, checks, stagnation, jumps);
+                return Ok((r, Some(search)));
             }
         }
         unreachable!("the last level returns")
@@ -1010,11 +1066,13 @@ pub fn solve_certified<S: System + ?Sized>(
     let mut extra_paths = 0;
     let mut round = 0;
     let mut earlier_residuals = Vec::new();
+    let mut search = None;
     loop {
         // The base may have lost solutions its node holds (MonodromyResult::count): test
-        // the larger fibre, which then becomes the result's base.
+        // the larger fibre, which then becomes the result's base. On an unchanged base the
+        // witness search goes on from the last round's (WitnessSearch).
         let fibre = m.result().based_at_larger_fibre();
-        let mut trace = trace_test(
+        let (mut trace, kept) = trace_test_continuing(
             sys,
             &fibre.parameters,
             &fibre.solutions,
@@ -1023,7 +1081,9 @@ pub fn solve_certified<S: System + ?Sized>(
                 seed: opts.seed.wrapping_add(round as u64),
                 ..opts.clone()
             },
+            search.take(),
         )?;
+        search = kept;
         extra_paths += trace.paths_tracked;
         round += 1;
         // More solutions cannot raise a separation (a minimum over pairs): a fibre that no
@@ -1533,6 +1593,41 @@ mod tests {
         assert!(!broken.certifies());
         assert_eq!(broken.stagnant_loops, SLICE_CHECK_LOOPS[3]);
         assert!(broken.checks >= 1);
+    }
+
+    /// A witness search goes on across tests of the same curve: the search of a failed test
+    /// (one solution of `W₀` missing) is continued by the test of the complete `W₀` on the
+    /// same base, which keeps its witnesses in their order, adds edges to its graph and
+    /// certifies with fewer paths than a test that starts a new search.
+    #[test]
+    fn a_witness_search_goes_on_where_the_last_test_of_its_curve_stopped() {
+        let (x0, p) = toy_start();
+        let opts = MonodromyOptions {
+            stagnation_loops: 4,
+            ..Default::default()
+        };
+        let full = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts).unwrap();
+        let w0 = &full.monodromy.solutions;
+        let all = Slice::all(2);
+        let (broken, kept) = trace_test_continuing(&Toy, &p, &w0[1..], &all, &opts, None).unwrap();
+        assert!(!broken.certifies(), "{broken:?}");
+        let kept = kept.expect("a search to continue");
+        let (fixed, again) =
+            trace_test_continuing(&Toy, &p, w0, &all, &opts, Some(kept.clone())).unwrap();
+        assert!(fixed.certifies(), "{fixed:?}");
+        assert_eq!(fixed.witnesses, broken.witnesses);
+        let again = again.expect("a search to continue");
+        assert!(again.state.edges > kept.state.edges);
+        assert_eq!(
+            again.state.solutions[..kept.state.solutions.len()],
+            kept.state.solutions
+        );
+        let fresh = trace_test(&Toy, &p, w0, &all, &opts).unwrap();
+        assert!(fresh.certifies(), "{fresh:?}");
+        assert!(
+            fixed.paths_tracked < fresh.paths_tracked,
+            "{fixed:?} {fresh:?}"
+        );
     }
 
     /// The slice and the trace on one coordinate (module docs, §Coordinates): the complete
