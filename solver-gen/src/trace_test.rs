@@ -1320,19 +1320,24 @@ mod tests {
         }
     }
 
-    /// The series evaluation of the slice family and of the pencil against their `C64`
-    /// evaluation, on fguv0's relaxation (interpreted formulation): the constant coefficient
-    /// is the value, the `s` coefficient `∂G/∂z·z₁ + ∂G/∂q·q₁`, for both series lengths.
-    #[test]
-    fn the_wrappers_series_and_extended_values_agree_with_their_values_and_derivatives() {
+    /// fguv0's relaxation of SM §11.1 (interpreted formulation, ω).
+    fn fguv0() -> crate::formulation::Formulation {
         use crate::formulation::{Formulation, Parametrization};
-        let form = Formulation::dropping(
+        Formulation::dropping(
             "fguv0".parse().unwrap(),
             3,
             Parametrization::Omega,
             &["d12_45", "d13_45"],
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    /// The series evaluation of the slice family and of the pencil against their `C64`
+    /// evaluation, on fguv0's relaxation (interpreted formulation): the constant coefficient
+    /// is the value, the `s` coefficient `∂G/∂z·z₁ + ∂G/∂q·q₁`, for both series lengths.
+    #[test]
+    fn the_wrappers_series_and_extended_values_agree_with_their_values_and_derivatives() {
+        let form = fguv0();
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let n = form.nvars();
         let p0 = random_unit(form.nparams(), &mut rng);
@@ -1395,23 +1400,14 @@ mod tests {
         }
     }
 
-    /// `--trace-on` parses to the slices it names: the intrinsics, every unknown, or a list,
-    /// which keeps the flips that fix it and the reserve outside it; bad lists are errors.
     /// The wrappers' projective re-runs homogenise `x` in the formulation's groups and `λ`
     /// apart, and a witness path tracked in those coordinates ends where the affine one does:
     /// the groups are a valid homogenisation of the slice family (every degree readable, the
     /// start liftable), on fguv0's relaxation from a synthetic pair.
     #[test]
     fn a_witness_path_in_projective_coordinates_ends_where_the_affine_one_does() {
-        use crate::formulation::{Formulation, Parametrization};
         use solvers::homotopy::Projective;
-        let form = Formulation::dropping(
-            "fguv0".parse().unwrap(),
-            3,
-            Parametrization::Omega,
-            &["d12_45", "d13_45"],
-        )
-        .unwrap();
+        let form = fguv0();
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let pair = crate::synthetic::pair::<C64, _>(&form, &mut rng);
         let n = form.nvars();
@@ -1447,6 +1443,8 @@ mod tests {
         assert!(crate::monodromy::relative_distance(&x, &affine.x) < 1e-10);
     }
 
+    /// `--trace-on` parses to the slices it names: the intrinsics, every unknown, or a list,
+    /// which keeps the flips that fix it and the reserve outside it; bad lists are errors.
     #[test]
     fn trace_on_names_the_slice_of_a_formulation() {
         use crate::formulation::{Formulation, Parametrization};
@@ -1566,6 +1564,17 @@ mod tests {
         (x0, p)
     }
 
+    /// The toy's parameters, the options of its tests, and its certified solutions.
+    fn toy_certified() -> (Vec<C64>, MonodromyOptions, CertifiedSolutions) {
+        let (x0, p) = toy_start();
+        let opts = MonodromyOptions {
+            stagnation_loops: 4,
+            ..Default::default()
+        };
+        let full = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts).unwrap();
+        (p, opts, full)
+    }
+
     #[test]
     fn toy_system_is_certified_and_an_incomplete_set_is_not() {
         let (x0, p) = toy_start();
@@ -1601,12 +1610,7 @@ mod tests {
     /// certifies with fewer paths than a test that starts a new search.
     #[test]
     fn a_witness_search_goes_on_where_the_last_test_of_its_curve_stopped() {
-        let (x0, p) = toy_start();
-        let opts = MonodromyOptions {
-            stagnation_loops: 4,
-            ..Default::default()
-        };
-        let full = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts).unwrap();
+        let (p, opts, full) = toy_certified();
         let w0 = &full.monodromy.solutions;
         let all = Slice::all(2);
         let (broken, kept) = trace_test_continuing(&Toy, &p, &w0[1..], &all, &opts, None).unwrap();
@@ -1636,12 +1640,7 @@ mod tests {
     /// solution twice, moved off itself below the duplicate distance) certifies nothing.
     #[test]
     fn a_slice_on_one_coordinate_certifies_the_toy_and_rejects_incomplete_sets() {
-        let (x0, p) = toy_start();
-        let opts = MonodromyOptions {
-            stagnation_loops: 4,
-            ..Default::default()
-        };
-        let full = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts).unwrap();
+        let (p, opts, full) = toy_certified();
         let w0 = &full.monodromy.solutions;
         assert_eq!(w0.len(), 4);
         for j in [0, 1] {
