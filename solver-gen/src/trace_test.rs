@@ -848,7 +848,7 @@ pub fn trace_test_continuing<S: System + ?Sized>(
         .into_iter()
         .filter(|s| !h.contains(s))
         .collect();
-    let mut paths = 1;
+    let mut paths = 0;
     let mut checks = 0;
     let mut jumps = 0;
     let mut carried = earlier.map(|e| e.state);
@@ -871,7 +871,10 @@ pub fn trace_test_continuing<S: System + ?Sized>(
                 };
                 Monodromy::from_state(&slices, &state, &resumed)?
             }
-            None => Monodromy::new(&slices, &q, &seed_witness()?, &search_opts)?,
+            None => {
+                paths += 1;
+                Monodromy::new(&slices, &q, &seed_witness()?, &search_opts)?
+            }
         };
         // The witnesses, residuals and lost paths of the last check.
         let mut checked: Option<(usize, [f64; 2], usize)> = None;
