@@ -1580,12 +1580,7 @@ mod tests {
 
     #[test]
     fn toy_system_is_certified_and_an_incomplete_set_is_not() {
-        let (x0, p) = toy_start();
-        let opts = MonodromyOptions {
-            stagnation_loops: 4,
-            ..Default::default()
-        };
-        let res = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts).unwrap();
+        let (p, opts, res) = toy_certified();
         eprintln!(
             "{} solutions {:?}",
             res.monodromy.solutions.len(),
