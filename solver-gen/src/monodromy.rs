@@ -1005,23 +1005,6 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         Ok(m)
     }
 
-    /// Adds solutions at `A` found by other means (the trace test's pencil search); the next
-    /// saturation sends the new ones along every edge, and the search is no longer stagnant
-    /// when one was new. Returns how many were new.
-    pub fn add_base_solutions(&mut self, xs: impl IntoIterator<Item = Vec<C64>>) -> usize {
-        let before = self.g.a.len();
-        for x in xs {
-            if self.g.a.find(&x).is_none() {
-                self.admit(false, x);
-            }
-        }
-        let added = self.g.a.len() - before;
-        if added > 0 {
-            self.stagnant = 0;
-        }
-        added
-    }
-
     /// Number of solutions found at `A`.
     pub fn len(&self) -> usize {
         self.g.a.len()

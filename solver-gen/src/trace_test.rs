@@ -134,30 +134,6 @@ pub const SLICE_SEARCHES: usize = 3;
 /// 545 witnesses while still growing (docs/homotopy.md §Trace test).
 pub const SLICE_MAX_EDGES: usize = 64;
 
-/// Pencil searches per trace test ([`TraceReport::pencil_witnesses`]): after a check whose
-/// trace is not linear, a monodromy over the pencil value `t` from every known point of
-/// `C ∩ Q_0` (`pencil_search`). The monodromy of `ψ = λ·ℓ` is transitive on the fibre of each
-/// component of `C`, and that fibre over `t = 0` is `W₀ × {0} ∪ W_ℓ`, so its loops reach the
-/// witnesses of `W₀`'s component whatever the slice loops miss; the witnesses it adds join
-/// the slice search, which finds their orbits under the slice loops.
-pub const PENCIL_SEARCHES: usize = 3;
-
-/// Edges of one pencil search's graph (nodes `t = 0` and a random `t`, each edge bent through
-/// a random `t`): at most `PENCIL_SEARCH_EDGES − 1` loops, each `2(D + e)` paths of the
-/// one-parameter pencil, about a slice loop's cost.
-pub const PENCIL_SEARCH_EDGES: usize = 8;
-
-/// Loops without a new point after which a pencil search stops.
-pub const PENCIL_SEARCH_STAGNATION: usize = 3;
-
-/// The pencil search's nodes have `|t| = |τ|·10^U` with `U` uniform in `[0, PENCIL_NODE_DECADES)`,
-/// `|τ|` = [`TRACE_STEP`]: the branch points of `ψ` spread over several decades (docs/homotopy.md
-/// §Trace test: loops at `|t| ≈ 1` found 307 of 1g000's 548 witnesses, at `|t| ≈ 10` 530), so
-/// the loops enclose near and far ones. On the toy of the tests, searches from `W₀` alone
-/// found all three witnesses for 5 of 12 seeds with two decades, 10 of 12 with six (nodes
-/// below `|τ|` made it worse: 3 of 12 with `U ∈ [−2, 4)`).
-pub const PENCIL_NODE_DECADES: f64 = 6.0;
-
 /// Which unknowns a depth formulation's trace test slices and sums, before the formulation
 /// is known (a whole row of classes): parsed from `intrinsics`, `all` or a comma-separated
 /// list of 0-based unknown indices.
@@ -683,14 +659,6 @@ pub struct TraceReport {
     /// The level of [`SLICE_CHECK_LOOPS`] the slice search stopped at: loops without a new
     /// witness before the last check (0 when nothing was tracked).
     pub stagnant_loops: usize,
-    /// Witnesses that pencil searches ([`PENCIL_SEARCHES`]) added to the slice search after
-    /// failed checks (the slice search then found their orbits too: [`TraceReport::witnesses`]
-    /// counts them all).
-    pub pencil_witnesses: usize,
-    /// Points over `λ = 0` outside `W₀` that the pencil searches reached: solutions at `p₀`
-    /// that the monodromy missed. More than 0 proves `W₀` incomplete (its trace cannot be
-    /// linear); they are counted, not added to `W₀`.
-    pub missed_solutions: usize,
     /// Residuals of the failed rounds of [`solve_certified`] before this test (each followed
     /// by one more monodromy loop); empty for a single test.
     pub earlier_residuals: Vec<f64>,
@@ -811,8 +779,6 @@ pub fn trace_test_continuing<S: System + ?Sized>(
         lost,
         checks,
         stagnant_loops,
-        pencil_witnesses: 0,
-        missed_solutions: 0,
         earlier_residuals: Vec::new(),
         coordinates: coords.to_vec(),
         symmetries: h.len(),
@@ -885,7 +851,6 @@ pub fn trace_test_continuing<S: System + ?Sized>(
     let mut paths = 0;
     let mut checks = 0;
     let mut jumps = 0;
-    let (mut pencil_searches, mut pencil_witnesses, mut missed_solutions) = (0, 0, 0);
     let mut carried = earlier.map(|e| e.state);
     'search: loop {
         let search_opts = MonodromyOptions {
@@ -913,9 +878,7 @@ pub fn trace_test_continuing<S: System + ?Sized>(
         };
         // The witnesses, residuals and lost paths of the last check.
         let mut checked: Option<(usize, [f64; 2], usize)> = None;
-        let mut level = 0;
-        loop {
-            let stagnation = SLICE_CHECK_LOOPS[level];
+        for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate() {
             wl.run_until(stagnation)?;
             let searched = wl.result();
             if searched.foreign_pairs > 0 {
@@ -939,23 +902,10 @@ pub fn trace_test_continuing<S: System + ?Sized>(
                 checked = Some((witnesses.len(), residuals, lost));
             }
             let (e, residuals, lost) = checked.expect("checked above");
-            let linear = linear_trace(residuals[0], residuals[1]);
-            // A failed check whose pencil lost nothing: the witnesses the slice loops missed
-            // are in the pencil's fibre; the slice search goes on from those the pencil
-            // search finds, at the same level.
-            if !linear && lost == 0 && pencil_searches < PENCIL_SEARCHES {
-                pencil_searches += 1;
-                let seed = slice_opts.seed ^ (0x009e_4c11 + pencil_searches as u64);
-                let finds = pencil_search(&pencil, w0, &witnesses, &foreign, opts, seed)?;
-                paths += finds.paths;
-                missed_solutions += finds.solutions;
-                let added = wl.add_base_solutions(finds.witnesses);
-                pencil_witnesses += added;
-                if added > 0 && wl.can_grow() {
-                    continue;
-                }
-            }
-            if linear || level + 1 == SLICE_CHECK_LOOPS.len() || !wl.can_grow() {
+            if linear_trace(residuals[0], residuals[1])
+                || level + 1 == SLICE_CHECK_LOOPS.len()
+                || !wl.can_grow()
+            {
                 let paths = paths + searched.paths_tracked - earlier_paths;
                 let search = WitnessSearch {
                     p0: p0.to_vec(),
@@ -965,15 +915,11 @@ pub fn trace_test_continuing<S: System + ?Sized>(
                     symmetries: h.clone(),
                     state: wl.state(),
                 };
-                let r = TraceReport {
-                    pencil_witnesses,
-                    missed_solutions,
-                    ..report(residuals, e, paths, lost, checks, stagnation, jumps)
-                };
+                let r = report(residuals, e, paths, lost, checks, stagnation, jumps);
                 return Ok((r, Some(search)));
             }
-            level += 1;
         }
+        unreachable!("the last level returns")
     }
 }
 
@@ -1030,7 +976,15 @@ fn pencil_trace<S: System + ?Sized>(
     opts: &MonodromyOptions,
 ) -> Result<([f64; 2], usize, usize), Error> {
     let n = pencil.curve.n();
-    let starts = pencil_fibre(w0, witnesses);
+    let starts: Vec<Vec<C64>> = w0
+        .iter()
+        .map(|x| {
+            let mut z = x.clone();
+            z.push(Z);
+            z
+        })
+        .chain(witnesses.iter().cloned())
+        .collect();
     // Only the fibres' sums matter, not which start reaches which point: bent re-runs are
     // allowed, and the endpoints are checked to be distinct instead. Nor is an endpoint's
     // condition bounded: the residual is the test of the endpoints' accuracy, and an
@@ -1070,84 +1024,6 @@ fn pencil_trace<S: System + ?Sized>(
         }
     }
     Ok(([f64::INFINITY; 2], paths, lost))
-}
-
-/// The known points of `C ∩ Q_0`: `W₀ × {0}`, then the witnesses.
-fn pencil_fibre(w0: &[Vec<C64>], witnesses: &[Vec<C64>]) -> Vec<Vec<C64>> {
-    w0.iter()
-        .map(|x| {
-            let mut z = x.clone();
-            z.push(Z);
-            z
-        })
-        .chain(witnesses.iter().cloned())
-        .collect()
-}
-
-/// What a pencil search found beyond the known points of `C ∩ Q_0`.
-#[derive(Debug, Default)]
-struct PencilFinds {
-    /// New points with `ℓ = 0`: witnesses.
-    witnesses: Vec<Vec<C64>>,
-    /// New points with `λ = 0`: solutions at `p₀` outside `W₀`.
-    solutions: usize,
-    paths: usize,
-}
-
-/// Monodromy over the pencil value `t` ([`PENCIL_SEARCHES`]) from the known points of
-/// `C ∩ Q_0`, with the jump guard and the duplicate distance of the slice search. A point of
-/// `Q_0` has `λ·ℓ(x) = 0`: the smaller of `|λ|` and `|ℓ(x)|` is the zero, which sorts a new
-/// point into a witness or a solution at `p₀` (both are regular points of the pencil, so
-/// never both zero). A search that proves a jump (a point and its image under one of the
-/// `foreign` flips) finds nothing.
-fn pencil_search<S: System + ?Sized>(
-    pencil: &TracePencil<'_, S>,
-    w0: &[Vec<C64>],
-    witnesses: &[Vec<C64>],
-    foreign: &[Vec<usize>],
-    opts: &MonodromyOptions,
-    seed: u64,
-) -> Result<PencilFinds, Error> {
-    let n = pencil.curve.n();
-    let starts = pencil_fibre(w0, witnesses);
-    let sampler: NodeSampler = std::sync::Arc::new(|rng: &mut ChaCha8Rng| {
-        let modulus = TRACE_STEP * 10f64.powf(rng.gen_range(0.0..PENCIL_NODE_DECADES));
-        vec![C64::from_polar(
-            modulus,
-            rng.gen_range(0.0..std::f64::consts::TAU),
-        )]
-    });
-    let search_opts = MonodromyOptions {
-        seed,
-        stagnation_loops: PENCIL_SEARCH_STAGNATION,
-        max_edges: PENCIL_SEARCH_EDGES,
-        node_sampler: Some(sampler),
-        progress: None,
-        checkpoint: None,
-        loop_checkpoint: None,
-        foreign_symmetries: foreign.to_vec(),
-        tracker: witness_tracker(&opts.tracker),
-        ..opts.clone()
-    };
-    let mut search = Monodromy::from_solutions(pencil, &[Z], &starts, &search_opts)?;
-    let known = search.len();
-    search.run()?;
-    let found = search.result();
-    let mut finds = PencilFinds {
-        paths: found.paths_tracked,
-        ..PencilFinds::default()
-    };
-    if found.foreign_pairs > 0 {
-        return Ok(finds);
-    }
-    for z in &found.solutions[known..] {
-        if z[n].norm() < affine(&pencil.a, pencil.b, z, pencil.coords).norm() {
-            finds.solutions += 1;
-        } else {
-            finds.witnesses.push(z.clone());
-        }
-    }
-    Ok(finds)
 }
 
 /// `Σ z_I` over the points, for the coordinates `I`.
@@ -1753,56 +1629,6 @@ mod tests {
         assert!(
             fixed.paths_tracked < fresh.paths_tracked,
             "{fixed:?} {fresh:?}"
-        );
-    }
-
-    /// The pencil search reaches `W_ℓ` from `W₀` alone: the monodromy of `ψ` is transitive on
-    /// the fibre `W₀ × {0} ∪ W_ℓ` of the toy's curve, so from its four solutions the loops of
-    /// `t` find every witness of the slice search's own set (same slice, same curve), each a
-    /// point of the curve on the slice, and no solution outside `W₀`. From the complete fibre
-    /// they find nothing.
-    #[test]
-    fn the_pencil_search_finds_the_witnesses_of_the_slice_search_from_the_solutions_alone() {
-        let (p, opts, full) = toy_certified();
-        let w0 = &full.monodromy.solutions;
-        let all = Slice::all(2);
-        let (t, search) = trace_test_continuing(&Toy, &p, w0, &all, &opts, None).unwrap();
-        assert!(t.certifies() && t.pencil_witnesses == 0, "{t:?}");
-        let search = search.expect("a search");
-        let slice_witnesses: Vec<Vec<C64>> = search
-            .state
-            .solutions
-            .iter()
-            .map(|z| z.iter().map(|&[re, im]| C64::new(re, im)).collect())
-            .collect();
-        let pencil = TracePencil {
-            curve: Curve {
-                sys: &Toy,
-                p0: p.clone(),
-                v: search.v.clone(),
-            },
-            coords: &search.coordinates,
-            a: search.q[..2].to_vec(),
-            b: search.q[2],
-        };
-        let finds = pencil_search(&pencil, w0, &[], &[], &opts, 1).unwrap();
-        eprintln!("{} witnesses, {} paths", finds.witnesses.len(), finds.paths);
-        assert_eq!(finds.solutions, 0);
-        assert_eq!(finds.witnesses.len(), slice_witnesses.len());
-        let by_slice = solution_set(&slice_witnesses, 3);
-        let mut f = vec![Z; 3];
-        for z in &finds.witnesses {
-            assert!(
-                by_slice.find(z).is_some(),
-                "{z:?} is not a witness of the slice search"
-            );
-            pencil.evaluate_value(z, &[Z], &mut f);
-            assert!(f.iter().all(|r| r.norm() < 1e-10), "{f:?}");
-        }
-        let again = pencil_search(&pencil, w0, &slice_witnesses, &[], &opts, 1).unwrap();
-        assert!(
-            again.witnesses.is_empty() && again.solutions == 0,
-            "{again:?}"
         );
     }
 

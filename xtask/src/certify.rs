@@ -104,7 +104,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
     println!(
         "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e}, at the wide step \
          {:.3e} ({}; tolerance {:.0e} for both), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \
-         checks, {} witnesses from pencil searches, {} solutions outside the fibre, {} stagnant slice loops, {} slice searches abandoned after a jump, {:.1} s",
+         checks, {} stagnant slice loops, {} slice searches abandoned after a jump, {:.1} s",
         file.display(),
         t.coordinates,
         t.symmetries,
@@ -121,8 +121,6 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         t.paths_tracked,
         t.lost,
         t.checks,
-        t.pencil_witnesses,
-        t.missed_solutions,
         t.stagnant_loops,
         t.jumps,
         clock.elapsed().as_secs_f64()

@@ -423,7 +423,7 @@ fn solve(
     if let Some(t) = &report {
         eprintln!(
             "{name}: trace test on unknowns {:?}: residual {:.3e}, wide {:.3e} ({}), {} witnesses, separation \
-             {:.3e}, {} pencil checks ({} pencil paths lost in the last run), {} witnesses from pencil searches, {} solutions outside W0, {} stagnant slice loops, {} jumps, residuals of earlier rounds {:?}",
+             {:.3e}, {} pencil checks ({} pencil paths lost in the last run), {} stagnant slice loops, {} jumps, residuals of earlier rounds {:?}",
             t.coordinates,
             t.residual,
             t.wide_residual,
@@ -436,8 +436,6 @@ fn solve(
             t.separation,
             t.checks,
             t.lost,
-            t.pencil_witnesses,
-            t.missed_solutions,
             t.stagnant_loops,
             t.jumps,
             t.earlier_residuals

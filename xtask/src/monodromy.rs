@@ -170,8 +170,6 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "trace_checks": trace.as_ref().map(|t| t.checks),
             "trace_stagnant_loops": trace.as_ref().map(|t| t.stagnant_loops),
             "trace_jumps": trace.as_ref().map(|t| t.jumps),
-            "trace_pencil_witnesses": trace.as_ref().map(|t| t.pencil_witnesses),
-            "trace_missed_solutions": trace.as_ref().map(|t| t.missed_solutions),
             "certified": trace.as_ref().map(|t| t.certifies()),
         });
         println!("{obj}");
