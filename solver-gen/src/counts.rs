@@ -161,6 +161,9 @@ pub struct Outcome {
     pub failed_paths: u64,
     /// The monodromy's stopping rule: consecutive new loops without a new solution.
     pub stagnation_loops: usize,
+    /// The certification rounds allowed (`MonodromyOptions::certify_rounds`), `None` when
+    /// the trace test did not run.
+    pub certify_rounds: Option<usize>,
     /// Path jumps onto known solutions detected (`MonodromyResult::edge_conflicts`).
     pub edge_conflicts: u64,
     /// Solutions of the reported fibre proven regular and pairwise distinct by the Krawczyk
@@ -237,6 +240,11 @@ pub struct ClassResult {
     /// recorded, which used `monodromy::STAGNATION_LOOPS` = 2).
     #[serde(default)]
     pub stagnation_loops: Option<usize>,
+    /// The certification rounds the trace test was allowed (`MonodromyOptions::certify_rounds`);
+    /// `None` when it did not run, and in files written before session 32, which had
+    /// `trace_test::CERTIFY_ROUNDS` = 3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub certify_rounds: Option<usize>,
     /// Paths that did not end in a regular solution (`None` in files written before it was
     /// recorded).
     #[serde(default)]
@@ -458,6 +466,7 @@ where
             trace_coordinates: outcome.trace_coordinates.clone(),
             paths_tracked: outcome.paths_tracked,
             stagnation_loops: Some(outcome.stagnation_loops),
+            certify_rounds: outcome.certify_rounds,
             failed_paths: Some(outcome.failed_paths),
             edge_conflicts: Some(outcome.edge_conflicts),
             proven: outcome.proven,

@@ -117,6 +117,11 @@ pub struct MonodromyOptions {
     /// search stops there ([`MonodromyResult::foreign_pairs`]): the trace test's slice search
     /// (docs/homotopy.md §Jumps onto a mirror component). Empty: no check.
     pub foreign_symmetries: Vec<Vec<usize>>,
+    /// Trace tests of `trace_test::solve_certified`, each after one more monodromy loop and
+    /// with the witness search continued: the default `trace_test::CERTIFY_ROUNDS`; more
+    /// spends more CPU on a set whose missing witnesses come late (docs/tables/README.md
+    /// §Session 32).
+    pub certify_rounds: usize,
 }
 
 impl std::fmt::Debug for MonodromyOptions {
@@ -132,6 +137,7 @@ impl std::fmt::Debug for MonodromyOptions {
             .field("progress", &self.progress.is_some())
             .field("checkpoint", &self.checkpoint.is_some())
             .field("loop_checkpoint", &self.loop_checkpoint.is_some())
+            .field("certify_rounds", &self.certify_rounds)
             .finish()
     }
 }
@@ -154,6 +160,7 @@ impl Default for MonodromyOptions {
             checkpoint: None,
             loop_checkpoint: None,
             foreign_symmetries: Vec::new(),
+            certify_rounds: crate::trace_test::CERTIFY_ROUNDS,
         }
     }
 }

@@ -105,7 +105,8 @@ pub fn linear_trace(narrow: f64, wide: f64) -> bool {
     narrow < TRACE_TOL && wide < TRACE_TOL
 }
 
-/// Certification rounds (each adds a monodromy loop when the previous trace test failed).
+/// Certification rounds by default (`MonodromyOptions::certify_rounds`; each adds a monodromy
+/// loop when the previous trace test failed, and continues its witness search).
 pub const CERTIFY_ROUNDS: usize = 3;
 
 /// The trace is checked when the monodromy that computes `W_ℓ` has run this many loops
@@ -1091,7 +1092,11 @@ pub fn solve_certified<S: System + ?Sized>(
         round += 1;
         // More solutions cannot raise a separation (a minimum over pairs): a fibre that no
         // slice separates ends the rounds.
-        if trace.certifies() || !trace.separates() || round >= CERTIFY_ROUNDS || !m.can_grow() {
+        if trace.certifies()
+            || !trace.separates()
+            || round >= opts.certify_rounds.max(1)
+            || !m.can_grow()
+        {
             let mut monodromy = fibre;
             monodromy.paths_tracked += extra_paths;
             trace.paths_tracked = extra_paths;
@@ -1630,6 +1635,29 @@ mod tests {
             fixed.paths_tracked < fresh.paths_tracked,
             "{fixed:?} {fresh:?}"
         );
+    }
+
+    /// `certify_rounds` bounds the trace tests of `solve_certified`: from a monodromy stopped
+    /// at its first saturation, one round leaves the toy's fibre uncertified, while more
+    /// rounds (each one more loop, and the witness search continued) certify its four solutions.
+    #[test]
+    fn certify_rounds_bound_the_trace_tests_and_more_of_them_complete_the_fibre() {
+        let (x0, p) = toy_start();
+        let opts = |rounds| MonodromyOptions {
+            stagnation_loops: 0,
+            initial_edges: 2,
+            certify_rounds: rounds,
+            ..Default::default()
+        };
+        let once = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts(1)).unwrap();
+        eprintln!("{} {:?}", once.monodromy.solutions.len(), once.trace);
+        assert!(once.monodromy.solutions.len() < 4 && !once.trace.certifies());
+        assert!(once.trace.earlier_residuals.is_empty());
+        let more = solve_certified(&Toy, &p, &x0, &Slice::all(2), &opts(6)).unwrap();
+        eprintln!("{} {:?}", more.monodromy.solutions.len(), more.trace);
+        assert_eq!(more.monodromy.solutions.len(), 4);
+        assert!(more.trace.certifies(), "{:?}", more.trace);
+        assert!((1..6).contains(&more.trace.earlier_residuals.len()));
     }
 
     /// The slice and the trace on one coordinate (module docs, §Coordinates): the complete

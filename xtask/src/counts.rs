@@ -11,7 +11,7 @@ use solver_gen::monodromy::{
     GraphState, LoopCheckpointHook, MonodromyOptions, MonodromyResult, Progress, ProgressHook,
 };
 use solver_gen::prior::Prior;
-use solver_gen::trace_test::{start_data_at, TraceOn};
+use solver_gen::trace_test::{start_data_at, TraceOn, CERTIFY_ROUNDS};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -327,6 +327,7 @@ fn solve(
     seed: u64,
     trace: Option<&TraceOn>,
     stagnation_loops: usize,
+    certify_rounds: usize,
     hooks: Hooks,
 ) -> Result<Outcome, String> {
     let prior = job.row.prior.prior();
@@ -343,6 +344,7 @@ fn solve(
     let opts = MonodromyOptions {
         seed,
         stagnation_loops,
+        certify_rounds,
         progress: Some(hooks.progress),
         checkpoint: trace.is_none().then(|| {
             generate::checkpointer(&form, &form.dropped_names(), seed, &name, &hooks.partial)
@@ -469,6 +471,7 @@ fn solve(
         failed_paths: first.failed as u64,
         edge_conflicts: first.conflicts as u64,
         stagnation_loops,
+        certify_rounds: trace.is_some().then_some(certify_rounds),
         earlier,
     })
 }
@@ -499,6 +502,7 @@ fn outcome(
         failed_paths: (first.failed + more.failed_paths) as u64,
         edge_conflicts: (first.conflicts + more.edge_conflicts) as u64,
         stagnation_loops,
+        certify_rounds: None,
         earlier,
     }
 }
@@ -515,19 +519,28 @@ fn proven(form: &Formulation, result: &MonodromyResult) -> u64 {
     certify_fibre(form, p, x).distinct as u64
 }
 
-/// Runs shard `shard` of the selected jobs into `out`: certified by the trace test when
-/// `certify` says which existing results a certifying run keeps, plain counts when it is
-/// `None` (every existing result is kept).
+/// How a certifying run (`tables --counts --trace`) tests its classes.
+pub struct Certify {
+    /// Which existing results it keeps.
+    pub finished: counts::Finished,
+    /// The unknowns its trace tests slice and sum.
+    pub on: TraceOn,
+    /// Trace tests per class (`MonodromyOptions::certify_rounds`).
+    pub rounds: usize,
+}
+
+/// Runs shard `shard` of the selected jobs into `out`: certified by the trace test as
+/// `certify` says, plain counts when it is `None` (every existing result is kept).
 pub fn run_counts(
     sel: &Selection,
     shard: Shard,
     out: &Path,
     seed: u64,
-    certify: Option<counts::Finished>,
-    trace_on: &TraceOn,
+    certify: Option<&Certify>,
     stagnation_loops: usize,
 ) -> Result<(), String> {
-    let trace = certify.is_some().then_some(trace_on);
+    let trace = certify.map(|c| &c.on);
+    let certify_rounds = certify.map_or(CERTIFY_ROUNDS, |c| c.rounds);
     let jobs = jobs(sel)?;
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
@@ -541,7 +554,7 @@ pub fn run_counts(
         .map_err(|e| e.to_string())?,
     );
     let mut first = true;
-    let finished = certify.unwrap_or(counts::Finished::AnyResult);
+    let finished = certify.map_or(counts::Finished::AnyResult, |c| c.finished);
     let ran = counts::run_shard_unless(
         &jobs,
         shard,
@@ -554,7 +567,7 @@ pub fn run_counts(
                 graph: graph_path(j, out),
                 progress: progress_hook(j, &bar),
             };
-            solve(j, s, trace, stagnation_loops, hooks)
+            solve(j, s, trace, stagnation_loops, certify_rounds, hooks)
         },
         |done, total, job| {
             // The result is written: its checkpoints have served.

@@ -71,6 +71,14 @@ pub struct Args {
     /// docs/tables/README.md).
     #[arg(long, default_value_t = solver_gen::counts::COUNTS_STAGNATION_LOOPS)]
     stagnation_loops: usize,
+    /// With --counts --trace: trace tests per class, each after one more monodromy loop and
+    /// with the witness search continued (recorded in each result file as `certify_rounds`;
+    /// `solver_gen::trace_test::CERTIFY_ROUNDS`). More rounds spend more CPU on a class whose
+    /// missing witnesses come late; with --retry-uncertified the class starts afresh, and its
+    /// first rounds repeat those of a run with fewer.
+    #[arg(long, default_value_t = solver_gen::trace_test::CERTIFY_ROUNDS, requires = "trace",
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    certify_rounds: usize,
     /// With --counts: in the rows whose classes all have the same solutions (consistent data:
     /// every M = 2 row, M = 3 with N = 4, k = 1 or N = 5, k = 4; `Prior::consistent_data`,
     /// docs/tables/README.md) run only the first class; the merge takes it for the row.
@@ -105,12 +113,17 @@ pub fn run(args: Args) -> Result<(), String> {
             args.shard,
             &args.out,
             args.seed,
-            match (args.trace, args.retry_uncertified) {
-                (false, _) => None,
-                (true, false) => Some(solver_gen::counts::Finished::TraceTested),
-                (true, true) => Some(solver_gen::counts::Finished::Certified),
-            },
-            &args.trace_on,
+            args.trace
+                .then(|| crate::counts::Certify {
+                    finished: if args.retry_uncertified {
+                        solver_gen::counts::Finished::Certified
+                    } else {
+                        solver_gen::counts::Finished::TraceTested
+                    },
+                    on: args.trace_on.clone(),
+                    rounds: args.certify_rounds,
+                })
+                .as_ref(),
             args.stagnation_loops,
         );
     }

@@ -11,6 +11,7 @@ fn fake_solve(job: &Job, seed: u64) -> Result<Outcome, String> {
         paths_tracked: 1,
         failed_paths: 0,
         stagnation_loops: 2,
+        certify_rounds: Some(3),
         edge_conflicts: 0,
         proven: None,
         earlier: Spent::default(),

@@ -193,6 +193,7 @@ fn fguv0_classes_tie_at_2313_by_sm_table_6_unless_a_certified_count_says_otherwi
             trace_coordinates: certified.then(|| vec![0]),
             paths_tracked: 0,
             stagnation_loops: Some(2),
+            certify_rounds: certified.then_some(3),
             failed_paths: Some(0),
             edge_conflicts: Some(0),
             proven: None,
