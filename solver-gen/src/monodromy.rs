@@ -117,9 +117,10 @@ pub struct MonodromyOptions {
     /// search stops there ([`MonodromyResult::foreign_pairs`]): the trace test's slice search
     /// (docs/homotopy.md §Jumps onto a mirror component). Empty: no check.
     pub foreign_symmetries: Vec<Vec<usize>>,
-    /// Trace tests of `trace_test::solve_certified`, each after one more monodromy loop and
-    /// with the witness search continued: the default `trace_test::CERTIFY_ROUNDS`; more
-    /// spends more CPU on a set whose missing witnesses come late (docs/tables/README.md
+    /// The most trace tests of `trace_test::solve_certified`, each after one more monodromy
+    /// loop and with the witness search continued (the rounds end earlier when the monodromy
+    /// can add no loop, [`Monodromy::can_grow`]): the default `trace_test::CERTIFY_ROUNDS`;
+    /// more spends more CPU on a set whose missing witnesses come late (docs/tables/README.md
     /// §Session 32).
     pub certify_rounds: usize,
 }
