@@ -304,7 +304,7 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
     })
 }
 
-/// Monodromy of one class, certified by the trace test when `trace` (docs/homotopy.md).
+/// Monodromy of one class, certified by the trace test as `certify` says (docs/homotopy.md).
 ///
 /// An uncertified run whose lost paths could hide solutions
 /// ([`MonodromyResult::may_hide_solutions`](solver_gen::monodromy::MonodromyResult): two lost on
@@ -314,7 +314,7 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
 /// of 48 this way); the count is the larger fibre of either graph, and the second graph's
 /// paths are added to the record. Until session 16 any failed path triggered it.
 ///
-/// Without `trace`, the search saves two checkpoints. After each loop, its whole state
+/// Without `certify`, the search saves two checkpoints. After each loop, its whole state
 /// ([`graph_path`]): a class with one continues exactly where that loop ended (same graph,
 /// same counters, nothing tracked twice), in the first graph or the second. And after every
 /// batch that found new solutions, the solutions at the base ([`partial_path`]): a class with
@@ -325,11 +325,11 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
 fn solve(
     job: &Job,
     seed: u64,
-    trace: Option<&TraceOn>,
+    certify: Option<&Certify>,
     stagnation_loops: usize,
-    certify_rounds: usize,
     hooks: Hooks,
 ) -> Result<Outcome, String> {
+    let trace = certify.map(|c| &c.on);
     let prior = job.row.prior.prior();
     let form = Formulation::new(prior, job.row.views, job.row.param(), job.kept.clone())
         .map_err(|e| e.to_string())?;
@@ -344,7 +344,7 @@ fn solve(
     let opts = MonodromyOptions {
         seed,
         stagnation_loops,
-        certify_rounds,
+        certify_rounds: certify.map_or(CERTIFY_ROUNDS, |c| c.rounds),
         progress: Some(hooks.progress),
         checkpoint: trace.is_none().then(|| {
             generate::checkpointer(&form, &form.dropped_names(), seed, &name, &hooks.partial)
@@ -471,7 +471,7 @@ fn solve(
         failed_paths: first.failed as u64,
         edge_conflicts: first.conflicts as u64,
         stagnation_loops,
-        certify_rounds: trace.is_some().then_some(certify_rounds),
+        certify_rounds: certify.map(|c| c.rounds),
         earlier,
     })
 }
@@ -539,8 +539,6 @@ pub fn run_counts(
     certify: Option<&Certify>,
     stagnation_loops: usize,
 ) -> Result<(), String> {
-    let trace = certify.map(|c| &c.on);
-    let certify_rounds = certify.map_or(CERTIFY_ROUNDS, |c| c.rounds);
     let jobs = jobs(sel)?;
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
@@ -567,7 +565,7 @@ pub fn run_counts(
                 graph: graph_path(j, out),
                 progress: progress_hook(j, &bar),
             };
-            solve(j, s, trace, stagnation_loops, certify_rounds, hooks)
+            solve(j, s, certify, stagnation_loops, hooks)
         },
         |done, total, job| {
             // The result is written: its checkpoints have served.

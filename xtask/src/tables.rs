@@ -73,10 +73,10 @@ pub struct Args {
     stagnation_loops: usize,
     /// With --counts --trace: at most this many trace tests per class, each after one more
     /// monodromy loop and with the witness search continued (fewer when that monodromy has
-    /// reached its edge bound, `solver_gen::monodromy::MAX_EDGES`; recorded in each result file
-    /// as `certify_rounds`; `solver_gen::trace_test::CERTIFY_ROUNDS`). More rounds spend more CPU on a class whose
-    /// missing witnesses come late; with --retry-uncertified the class starts afresh, and its
-    /// first rounds repeat those of a run with fewer.
+    /// reached its edge bound, `solver_gen::monodromy::MAX_EDGES`; recorded in each result
+    /// file as `certify_rounds`; `solver_gen::trace_test::CERTIFY_ROUNDS`). More rounds spend
+    /// more CPU on a class whose missing witnesses come late; with --retry-uncertified the
+    /// class starts afresh, and its first rounds repeat those of a run with fewer.
     #[arg(long, default_value_t = solver_gen::trace_test::CERTIFY_ROUNDS, requires = "trace",
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     certify_rounds: usize,
