@@ -136,8 +136,8 @@ pub const SLICE_SEARCHES: usize = 3;
 pub const SLICE_MAX_EDGES: usize = 64;
 
 /// Which unknowns a depth formulation's trace test slices and sums, before the formulation
-/// is known (a whole row of classes): parsed from `intrinsics`, `all` or a comma-separated
-/// list of 0-based unknown indices.
+/// is known (a whole row of classes): parsed from `intrinsics`, `all`, `depth` or a
+/// comma-separated list of 0-based unknown indices.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum TraceOn {
     /// [`Slice::of`]: the unknown intrinsics (every unknown where none is).
@@ -145,6 +145,10 @@ pub enum TraceOn {
     Intrinsics,
     /// [`Slice::all`]: every unknown (Leykin–Rodriguez–Sottile).
     All,
+    /// [`Slice::on`] the first free depth of view 1, `λ₁₂`: a depth that every depth flip
+    /// fixes, whose poles are fewer than those of an intrinsic with it (docs/homotopy.md §One
+    /// depth).
+    Depth,
     /// [`Slice::on`] these unknowns.
     Unknowns(Vec<usize>),
 }
@@ -156,6 +160,7 @@ impl TraceOn {
         let slice = match self {
             TraceOn::Intrinsics => Slice::of(form),
             TraceOn::All => Slice::all(form.nvars()),
+            TraceOn::Depth => Slice::on(form, &Vec::from_iter(form.depth_index(0, 1))),
             TraceOn::Unknowns(j) => Slice::on(form, j),
         };
         slice.check(form.nvars())?;
@@ -169,6 +174,7 @@ impl std::str::FromStr for TraceOn {
         match s {
             "intrinsics" => Ok(TraceOn::Intrinsics),
             "all" => Ok(TraceOn::All),
+            "depth" => Ok(TraceOn::Depth),
             list => list
                 .split(',')
                 .map(|j| j.trim().parse::<usize>())
@@ -176,7 +182,7 @@ impl std::str::FromStr for TraceOn {
                 .map(TraceOn::Unknowns)
                 .map_err(|_| {
                     format!(
-                        "expected intrinsics, all or 0-based unknown indices like 0,2; got {s:?}"
+                        "expected intrinsics, all, depth or 0-based unknown indices like 0,2; got {s:?}"
                     )
                 }),
         }
@@ -1490,6 +1496,13 @@ mod tests {
             .slice(&form)
             .unwrap();
         assert!(!d.reserve.contains(&lambda12) && d.reserve.len() + 1 == of.reserve.len());
+        // `depth` is λ₁₂ alone, which every depth flip fixes: the flips stay.
+        let depth = parse("depth").unwrap().slice(&form).unwrap();
+        assert_eq!(depth, Slice::on(&form, &[lambda12]));
+        assert_eq!(
+            (depth.coordinates, &depth.flips),
+            (vec![lambda12], &of.flips)
+        );
         assert!(parse("15").unwrap().slice(&form).is_err());
         assert!(parse("0,g").is_err() && parse("").is_err());
     }

@@ -25,7 +25,8 @@ pub struct Args {
     trace: bool,
     /// The unknowns the trace test slices and sums: `intrinsics` (the unknown intrinsics, all
     /// unknowns where none is; `solver_gen::trace_test::Slice::of`), `all` (the
-    /// slice of Leykin–Rodriguez–Sottile on every unknown: many more witnesses), or a
+    /// slice of Leykin–Rodriguez–Sottile on every unknown: many more witnesses), `depth`
+    /// (`λ₁₂` alone, the fewest witnesses where it separates the fibre), or a
     /// comma-separated list of 0-based unknown indices (`0` for the first intrinsic alone;
     /// `Slice::on`).
     #[arg(long, default_value = "intrinsics")]

@@ -231,8 +231,8 @@ pub struct GenerateArgs {
     /// monodromy's stagnation count and the file records `trace_residual: NaN`.
     #[arg(long)]
     pub trace: bool,
-    /// With --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`, or
-    /// 0-based indices like `2`; docs/homotopy.md §One intrinsic).
+    /// With --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`,
+    /// `depth` for `λ₁₂` alone, or 0-based indices like `2`; docs/homotopy.md §One intrinsic).
     #[arg(long, default_value = "intrinsics", requires = "trace")]
     pub trace_on: TraceOn,
 }

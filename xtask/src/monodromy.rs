@@ -28,8 +28,8 @@ pub struct MonodromyArgs {
     /// Certify with the trace test (docs/homotopy.md §Trace test; costly for large systems).
     #[arg(long)]
     pub trace: bool,
-    /// With --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`, or
-    /// 0-based indices like `2`; docs/homotopy.md §One intrinsic).
+    /// With --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`,
+    /// `depth` for `λ₁₂` alone, or 0-based indices like `2`; docs/homotopy.md §One intrinsic).
     #[arg(long, default_value = "intrinsics", requires = "trace")]
     pub trace_on: solver_gen::trace_test::TraceOn,
     /// Print one JSON object.

@@ -62,7 +62,7 @@ pub struct Args {
     #[arg(long, requires = "trace")]
     retry_uncertified: bool,
     /// With --counts --trace: the unknowns the trace test slices and sums (`intrinsics`, `all`,
-    /// or 0-based indices like `2`, the same for every class selected; docs/homotopy.md §One
+    /// `depth` for `λ₁₂` alone, or 0-based indices like `2`, the same for every class selected; docs/homotopy.md §One
     /// intrinsic). Recorded in each result file as `trace_coordinates`.
     #[arg(long, default_value = "intrinsics", requires = "trace")]
     trace_on: solver_gen::trace_test::TraceOn,
