@@ -368,6 +368,30 @@ impl Formulation {
             })
             .collect()
     }
+    /// The sign symmetries of the K parametrization ([`Prior::focal_sign_symmetries`]), as the
+    /// unknowns each negates; none for ω. `K → K·diag(d₁, d₂, 1)` multiplies row `i` of `K⁻¹`
+    /// (SM eq. (17), [`omega_polys`]) by `dᵢ` and leaves ω and the depths fixed: `d₁` negates
+    /// `F` alone (row 1 is `F·(1, −S·G, S·G·v − u)`), `d₂` negates `G` and an unknown `S` (row 2
+    /// is `G·(1, −v)`, and row 1 keeps `S·G`; a known skew ratio multiplies `F` only). With
+    /// `g = f` one unknown is both, so only `d₁ = d₂` is a symmetry, negating it and `S`.
+    pub fn focal_sign_symmetries(&self) -> Vec<Vec<usize>> {
+        if self.param != Parametrization::K {
+            return Vec::new();
+        }
+        let unknown = |s: Symbol| match self.bindings[s as usize] {
+            Binding::Unknown(i) => Some(i),
+            _ => None,
+        };
+        let (f, g, s) = (unknown(Symbol::F), unknown(Symbol::G), unknown(Symbol::S));
+        let flip = |of: &[Option<usize>]| Vec::from_iter(of.iter().flatten().copied());
+        if f.is_some() && f == g {
+            return vec![flip(&[f, s])];
+        }
+        [f.map(|_| flip(&[f])), g.map(|_| flip(&[g, s]))]
+            .into_iter()
+            .flatten()
+            .collect()
+    }
     /// Parameter index of coordinate `coord` (0 = x, 1 = y) of point `point` in view `view`.
     pub fn point_param_index(&self, view: usize, point: usize, coord: usize) -> usize {
         (2 * view + coord) * self.points + point

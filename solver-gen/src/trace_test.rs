@@ -196,7 +196,8 @@ pub struct Slice {
     pub coordinates: Vec<usize>,
     /// Generators of a group `G` of sign symmetries of the system that fix `x_J`: each lists
     /// the unknowns it negates (a formulation's depth flips,
-    /// `Formulation::depth_sign_symmetries`).
+    /// `Formulation::depth_sign_symmetries`, and the K parametrization's focal flips,
+    /// `Formulation::focal_sign_symmetries`).
     pub flips: Vec<Vec<usize>>,
     /// Unknowns added to `J`, one at a time and in this order, while `J` does not separate the
     /// fibre ([`Slice::separating`]); a flip that negates an added unknown leaves the group.
@@ -216,7 +217,8 @@ impl Slice {
     /// The slice of a depth formulation: the unknown intrinsics `0..k`, whose poles on the
     /// curve are far fewer than the depths' (which escape wherever a depth of the gauge view's
     /// point vanishes), with the depth flips, which fix them; every unknown when no intrinsic
-    /// is unknown. In reserve, the depths of the first view, which the flips fix too: two
+    /// is unknown (the K parametrization's focal flips negate an intrinsic, so none fixes
+    /// them). In reserve, the depths of the first view, which the flips fix too: two
     /// views have solutions with equal intrinsics that are not mirror images (the twisted
     /// pairs: 1g000 M = 2 has separation 0 on `g` alone), which a depth separates.
     pub fn of(form: &crate::formulation::Formulation) -> Self {
@@ -233,9 +235,9 @@ impl Slice {
     }
 
     /// The slice of a depth formulation on the given unknowns (`J`, any order), with the
-    /// depth flips that fix them and the reserve of [`Slice::of`] outside them. A smaller `J`
-    /// has fewer poles of `ℓ`, hence fewer witnesses, as long as it separates the fibre
-    /// (docs/homotopy.md §One intrinsic).
+    /// depth and focal flips that fix them and the reserve of [`Slice::of`] outside them. A
+    /// smaller `J` has fewer poles of `ℓ`, hence fewer witnesses, as long as it separates the
+    /// fibre modulo the flips (docs/homotopy.md §One intrinsic, §One depth).
     pub fn on(form: &crate::formulation::Formulation, coordinates: &[usize]) -> Self {
         let mut c = coordinates.to_vec();
         c.sort_unstable();
@@ -245,6 +247,7 @@ impl Slice {
             flips: form
                 .depth_sign_symmetries()
                 .into_iter()
+                .chain(form.focal_sign_symmetries())
                 .filter(|f| !f.iter().any(|j| c.contains(j)))
                 .collect(),
             reserve: of.reserve.into_iter().filter(|j| !c.contains(j)).collect(),
@@ -1503,6 +1506,24 @@ mod tests {
             (depth.coordinates, &depth.flips),
             (vec![lambda12], &of.flips)
         );
+        // In K, λ₁₂ alone also keeps the focal flips, which fix every depth; J = {F} drops F's.
+        let k = Formulation::new(
+            "fg000".parse::<crate::prior::Prior>().unwrap(),
+            2,
+            Parametrization::K,
+            (0..21).collect(),
+        )
+        .unwrap();
+        let focal = k.focal_sign_symmetries();
+        assert_eq!(focal, [vec![0], vec![1]]);
+        let depth = parse("depth").unwrap().slice(&k).unwrap();
+        assert!(focal.iter().all(|f| depth.flips.contains(f)));
+        assert_eq!(
+            depth.flips.len(),
+            focal.len() + k.depth_sign_symmetries().len()
+        );
+        let on_f = parse("0").unwrap().slice(&k).unwrap();
+        assert!(on_f.flips.contains(&vec![1]) && !on_f.flips.contains(&vec![0]));
         assert!(parse("15").unwrap().slice(&form).is_err());
         assert!(parse("0,g").is_err() && parse("").is_err());
     }

@@ -90,6 +90,59 @@ fn residual_vanishes_at_synthetic_pairs_for_every_prior() {
     }
 }
 
+/// The K parametrization's sign flips map every synthetic solution to a solution (exactly,
+/// over F_p) and to another point, one flip per unknown focal length; ω has none, and negating
+/// `F` alone when `g = f` is not a symmetry (so the test can fail).
+#[test]
+fn focal_sign_flips_map_solutions_to_solutions_in_the_k_parametrization() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let flipped = |x: &[Fp], flip: &[usize]| {
+        let mut y = x.to_vec();
+        flip.iter().for_each(|&i| y[i] = -y[i]);
+        y
+    };
+    let solves = |form: &Formulation, x: &[Fp], p: &[Fp]| {
+        let mut f = vec![Fp(0); form.kept().len()];
+        form.evaluate(x, p, &mut f, None, None);
+        f.iter().all(|r| *r == Fp(0))
+    };
+    let mut tied = 0;
+    for form in all_formulations() {
+        let flips = form.focal_sign_symmetries();
+        if form.parametrization() == Parametrization::Omega {
+            assert!(flips.is_empty());
+            continue;
+        }
+        let prior = form.prior();
+        assert_eq!(
+            flips.len() as u32,
+            prior.focal_sign_symmetries(),
+            "{prior:?}"
+        );
+        let pair = synthetic::pair::<Fp, _>(&form, &mut rng);
+        for flip in &flips {
+            assert!(flip.iter().all(|&i| i < prior.k()), "{prior:?} {flip:?}");
+            let y = flipped(&pair.x, flip);
+            assert_ne!(y, pair.x);
+            assert!(solves(&form, &y, &pair.p), "{prior:?} {flip:?}");
+        }
+        if prior.g == SecondFocal::EqualF {
+            let f = match form.bindings()[Symbol::F as usize] {
+                Binding::Unknown(i) => i,
+                other => panic!("{prior:?}: f is {other:?}"),
+            };
+            if flips[0] != [f] {
+                tied += 1;
+                assert!(
+                    !solves(&form, &flipped(&pair.x, &[f]), &pair.p),
+                    "{prior:?}"
+                );
+            }
+        }
+    }
+    assert!(tied > 0);
+}
+
 #[test]
 fn jacobians_match_central_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
