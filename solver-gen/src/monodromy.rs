@@ -118,8 +118,8 @@ pub struct MonodromyOptions {
     /// (docs/homotopy.md §Jumps onto a mirror component). Empty: no check.
     pub foreign_symmetries: Vec<Vec<usize>>,
     /// The most trace tests of `trace_test::solve_certified`, each after one more monodromy
-    /// loop and with the witness search continued (the rounds end earlier when the monodromy
-    /// can add no loop, [`Monodromy::can_grow`]): the default `trace_test::CERTIFY_ROUNDS`;
+    /// loop (while [`Monodromy::can_grow`]; past the edge bound only the witness search goes
+    /// on) and with the witness search continued: the default `trace_test::CERTIFY_ROUNDS`;
     /// more spends more CPU on a set whose missing witnesses come late (docs/tables/README.md
     /// §Session 32).
     pub certify_rounds: usize,

@@ -1066,7 +1066,8 @@ pub struct CertifiedSolutions {
 
 /// Monodromy from `(x₀, p₀)`, then the trace test of the larger of its two fibres (the
 /// result is based there, [`MonodromyResult::based_at_larger_fibre`]); while it fails (at most
-/// [`CERTIFY_ROUNDS`] times), add a loop, saturate again and re-test.
+/// `opts.certify_rounds` times), add a loop (while [`Monodromy::can_grow`]), saturate again
+/// and re-test, continuing the witness search.
 pub fn solve_certified<S: System + ?Sized>(
     sys: &S,
     p0: &[C64],
@@ -1101,11 +1102,7 @@ pub fn solve_certified<S: System + ?Sized>(
         round += 1;
         // More solutions cannot raise a separation (a minimum over pairs): a fibre that no
         // slice separates ends the rounds.
-        if trace.certifies()
-            || !trace.separates()
-            || round >= opts.certify_rounds.max(1)
-            || !m.can_grow()
-        {
+        if trace.certifies() || !trace.separates() || round >= opts.certify_rounds.max(1) {
             let mut monodromy = fibre;
             monodromy.paths_tracked += extra_paths;
             trace.paths_tracked = extra_paths;
@@ -1113,8 +1110,11 @@ pub fn solve_certified<S: System + ?Sized>(
             return Ok(CertifiedSolutions { monodromy, trace });
         }
         earlier_residuals.push(trace.residual);
-        m.add_loop();
-        m.saturate()?;
+        // At the edge bound only the witness search goes on.
+        if m.can_grow() {
+            m.add_loop();
+            m.saturate()?;
+        }
     }
 }
 
@@ -1673,7 +1673,8 @@ mod tests {
 
     /// `certify_rounds` bounds the trace tests of `solve_certified`: from a monodromy stopped
     /// at its first saturation, one round leaves the toy's fibre uncertified, while more
-    /// rounds (each one more loop, and the witness search continued) certify its four solutions.
+    /// rounds (each one more loop, and the witness search continued) certify its four
+    /// solutions; at the monodromy's edge bound the rounds still run.
     #[test]
     fn certify_rounds_bound_the_trace_tests_and_more_of_them_complete_the_fibre() {
         let (x0, p) = toy_start();
@@ -1692,6 +1693,19 @@ mod tests {
         assert_eq!(more.monodromy.solutions.len(), 4);
         assert!(more.trace.certifies(), "{:?}", more.trace);
         assert!((1..6).contains(&more.trace.earlier_residuals.len()));
+        // At the edge bound the rounds go on, with the witness search alone: the incomplete
+        // fibre stays as it was and fails every one of its four tests.
+        let bounded = MonodromyOptions {
+            max_edges: 2,
+            ..opts(4)
+        };
+        let stuck = solve_certified(&Toy, &p, &x0, &Slice::all(2), &bounded).unwrap();
+        assert_eq!(
+            stuck.monodromy.solutions.len(),
+            once.monodromy.solutions.len()
+        );
+        assert!(!stuck.trace.certifies());
+        assert_eq!(stuck.trace.earlier_residuals.len(), 3, "{:?}", stuck.trace);
     }
 
     /// The slice and the trace on one coordinate (module docs, §Coordinates): the complete
