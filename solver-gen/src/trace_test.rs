@@ -96,13 +96,30 @@ pub const WIDE_TRACE_STEP: f64 = 4.0 * TRACE_STEP;
 /// and below that case; it was 1e-8 until session 27.
 pub const TRACE_TOL: f64 = 1e-9;
 
+/// The largest `wide / narrow` ratio of trace residuals that certifies. A missing point's part
+/// of the residual grows like `|τ|` (ratio 4 where it dominates), rounding's shrinks like
+/// `1/|τ|` or stays at the floor `~ε` (ratio ¼ to 1): 2 is their geometric mean. Every
+/// certificate in docs/tables/results had a ratio ≤ 0.72; Table 1 1100s M = 2 on `λ₁₂` gave
+/// 1.7e-10 / 6.9e-10 (ratio 4.0), below [`TRACE_TOL`] at both steps, with witnesses missing
+/// (docs/homotopy.md §One depth).
+pub const TRACE_GROWTH: f64 = 2.0;
+
+/// The wide residual below which [`TRACE_GROWTH`] is not checked: rounding's floor. A sum over
+/// `D + e` points each accurate to `~ε` is accurate to `(D + e)·ε`, 1e-12 for 4 500 points (the
+/// certificates of docs/tables/results have up to 2 824 witnesses); there the ratio of two
+/// residuals is noise (the toy of the tests: 9.9e-16 / 2.9e-15).
+pub const TRACE_FLOOR: f64 = 1e-12;
+
 /// Whether trace residuals at [`TRACE_STEP`] (`narrow`) and [`WIDE_TRACE_STEP`] (`wide`)
-/// certify: both below [`TRACE_TOL`]. A missing point's part of the residual grows like `|τ|`,
-/// so the wide step sees it four times larger: with both bounds it is below `TRACE_TOL/4` at
-/// the narrow step, whatever the rounding does (which shrinks like `1/|τ|` where the linear
-/// part of the trace exceeds 1, and stays at the floor `~ε` where it does not).
+/// certify: both below [`TRACE_TOL`], and not growing with `|τ|` ([`TRACE_GROWTH`]). A missing
+/// point's part of the residual grows like `|τ|`, so the wide step sees it four times larger:
+/// with both bounds it is below `TRACE_TOL/4` at the narrow step, whatever the rounding does
+/// (which shrinks like `1/|τ|` where the linear part of the trace exceeds 1, and stays at the
+/// floor `~ε` where it does not); with the ratio bound, a residual above the floor
+/// ([`TRACE_FLOOR`]) that grows is rejected however small. The ratio bound can only lose
+/// certificates (of a complete set whose rounding happens to grow), never make one.
 pub fn linear_trace(narrow: f64, wide: f64) -> bool {
-    narrow < TRACE_TOL && wide < TRACE_TOL
+    narrow < TRACE_TOL && wide < TRACE_TOL && (wide <= TRACE_GROWTH * narrow || wide < TRACE_FLOOR)
 }
 
 /// Certification rounds by default (`MonodromyOptions::certify_rounds`; each adds a monodromy
@@ -1669,6 +1686,20 @@ mod tests {
             fixed.paths_tracked < fresh.paths_tracked,
             "{fixed:?} {fresh:?}"
         );
+    }
+
+    /// The certificates' residuals (narrow, wide) pass, and so do the toy's at the rounding
+    /// floor; a residual that grows with `|τ|` fails below the tolerance (Table 1 1100s M = 2
+    /// on `λ₁₂`), and so does one above it.
+    #[test]
+    fn a_trace_residual_that_grows_with_the_step_does_not_certify() {
+        let at_the_floor = (9.9e-16, 2.9e-15);
+        for (narrow, wide) in [(2.98e-13, 7.54e-14), (7.3e-14, 5.27e-14), at_the_floor] {
+            assert!(linear_trace(narrow, wide), "{narrow} {wide}");
+        }
+        for (narrow, wide) in [(1.72e-10, 6.89e-10), (1e-8, 1e-10), (1e-10, 2e-9)] {
+            assert!(!linear_trace(narrow, wide), "{narrow} {wide}");
+        }
     }
 
     /// `certify_rounds` bounds the trace tests of `solve_certified`: from a monodromy stopped

@@ -128,3 +128,25 @@ fn committed_counts_agree_with_the_published_tables_and_the_sign_relation() {
         "no complete committed row has a published value"
     );
 }
+
+/// Every committed certificate meets today's rule: a residual at both steps of the τ-scaling
+/// check passes `linear_trace` (files from before the wide step certified on the narrow
+/// residual alone, below `TRACE_TOL`).
+#[test]
+fn committed_certificates_meet_the_trace_rule() {
+    use solver_gen::trace_test::{linear_trace, TRACE_TOL};
+    for ((table, prior, views), classes) in committed() {
+        for c in classes.iter().filter(|c| c.certified) {
+            let narrow = c.trace_residual.unwrap_or(f64::INFINITY);
+            let passes = match c.trace_residual_wide {
+                Some(wide) => linear_trace(narrow, wide),
+                None => narrow < TRACE_TOL,
+            };
+            assert!(
+                passes,
+                "table {table} {prior} M = {views} class {}: {narrow:e} / {:?}",
+                c.class, c.trace_residual_wide
+            );
+        }
+    }
+}
