@@ -51,7 +51,9 @@
 //!
 //! **Symmetries.** The depth flips (negating every depth of a view `j ≥ 2`) fix `x_J` and `λ`,
 //! so where a component of `C` is closed under one, `x_J` cannot separate a solution from its
-//! mirror image (1g000 M = 2: separation 0). With `H` the flips under which `W₀` is closed,
+//! mirror image (1g000 M = 2: separation 0). So do the K parametrization's focal flips
+//! (`K → K·diag(±1, ±1, 1)`, `Formulation::focal_sign_symmetries`) when `J` holds no
+//! intrinsic they negate: on a depth alone, every flip of both kinds is in the group. With `H` the flips under which `W₀` is closed,
 //! `W_ℓ` is closed under `H` too before the pencil, and the separation is measured between
 //! points that `H` does not relate. Then `(λ, x_J)` separates the fibres of the quotient
 //! `C/H`, the trace of the `H`-closed set is `|H|` times that of its image there, and a linear
