@@ -668,8 +668,10 @@ pub fn merge<C>(root: &Path, classes_of: C) -> Result<Vec<MergedRow>, CountsErro
 where
     C: Fn(&Row) -> (usize, u64),
 {
+    let results = read_all(root)?;
+    let through_table1 = SignCertificates::of(&results);
     let mut by_row: BTreeMap<(u8, String, usize), Vec<ClassResult>> = BTreeMap::new();
-    for r in read_all(root)? {
+    for r in results {
         by_row
             .entry((r.table, r.prior.clone(), r.views))
             .or_default()
@@ -685,7 +687,10 @@ where
             // their solutions, so one certified class certifies the row's count (and classes
             // that disagree with it refute the row).
             let all: &[ClassResult] = by_row.get(&key).map(Vec::as_slice).unwrap_or(&[]);
-            let certified = all.iter().filter(|r| r.certified).count();
+            let certified = all
+                .iter()
+                .filter(|r| r.certified || through_table1.certifies(r))
+                .count();
             let (classes, balanced) = classes_of(&row);
             let (published_min, published_max) = published(&row);
             let sizes = prior.sizes(row.views).ok().flatten();
@@ -730,6 +735,40 @@ where
             }
         })
         .collect())
+}
+
+/// The certified Table 1 (ω) counts, by prior, views and kept equations, as certificates of
+/// the Table 4 (K) counts of the same relaxations (docs/tables/README.md §Table 4 through
+/// Table 1). The K system is the ω system composed with `ω = K⁻ᵀK⁻¹`, and `ω` fixes the
+/// upper-triangular `K⁻¹` up to the `2^s` focal sign flips (`Prior::focal_sign_symmetries`),
+/// so a K relaxation has at most `2^s · c` solutions when its ω twin has exactly `c`. A K
+/// result with `2^s · c` solutions that the Krawczyk test proves regular and pairwise
+/// distinct (`proven`) has therefore found them all.
+struct SignCertificates(BTreeMap<(String, usize, Vec<usize>), u64>);
+
+impl SignCertificates {
+    fn of(results: &[ClassResult]) -> Self {
+        SignCertificates(
+            results
+                .iter()
+                .filter(|r| r.table == 1 && r.certified)
+                .map(|r| ((r.prior.clone(), r.views, r.kept.clone()), r.solutions))
+                .collect(),
+        )
+    }
+
+    /// Whether `r`, a Table 4 result, is certified by its Table 1 twin.
+    fn certifies(&self, r: &ClassResult) -> bool {
+        if r.table != 4 || r.proven != Some(r.solutions) {
+            return false;
+        }
+        let Ok(prior) = r.prior.parse::<Prior>() else {
+            return false;
+        };
+        self.0
+            .get(&(r.prior.clone(), r.views, r.kept.clone()))
+            .is_some_and(|&omega| omega << prior.focal_sign_symmetries() == r.solutions)
+    }
 }
 
 fn agreement(

@@ -364,3 +364,74 @@ fn one_class_stands_for_a_row_with_consistent_data() {
     let fguv0 = merged.iter().find(|r| r.row == first[0].row).unwrap();
     assert_eq!(fguv0.agree.to_string(), "no");
 }
+
+/// The Table 4 row ffu00 M = 2 (K, `s = 1`, published 48) merged beside its Table 1 twin (ω,
+/// 24 solutions): the K result has `k` solutions of which `proven` are proven, and keeps
+/// `kept`; the ω one is certified or not. Returns Table 4's `classes_done` and `agree`.
+fn table_4_beside_table_1(
+    name: &str,
+    k: u64,
+    proven: Option<u64>,
+    kept: Vec<usize>,
+    omega_certified: bool,
+) -> (usize, String) {
+    let rows = rows();
+    let pick = |table: u8| {
+        *rows
+            .iter()
+            .find(|r| r.table == table && r.prior.prior().to_string() == "ffu00" && r.views == 2)
+            .unwrap()
+    };
+    let job = |table: u8, kept: Vec<usize>| Job {
+        row: pick(table),
+        class: 0,
+        kept,
+        orbit_size: 1,
+        classes_in_row: 1,
+    };
+    let jobs = [job(1, (0..15).collect()), job(4, kept)];
+    let solve = |j: &Job, seed| {
+        fake_solve(j, seed).map(|o| match j.row.table {
+            1 => Outcome {
+                solutions: 24,
+                certified: omega_certified,
+                proven: Some(24),
+                ..o
+            },
+            _ => Outcome {
+                solutions: k,
+                certified: false,
+                proven,
+                ..o
+            },
+        })
+    };
+    let dir = tmp(name);
+    run_shard(&jobs, Shard::ALL, &dir, 5, solve, |_, _, _| {}).unwrap();
+    let merged = merge(&dir, |_| (1, 1)).unwrap();
+    let t4 = merged.into_iter().find(|r| r.row == pick(4)).unwrap();
+    (t4.classes_done, t4.agree.to_string())
+}
+
+#[test]
+fn a_certified_table_1_count_certifies_the_table_4_count_it_predicts() {
+    let all = || (0..15).collect::<Vec<_>>();
+    // 48 = 2 · 24 proven K solutions: no K relaxation has more, so the row is certified.
+    assert_eq!(
+        table_4_beside_table_1("sign-ok", 48, Some(48), all(), true),
+        (1, "yes".to_string())
+    );
+    // Not all of them proven, a different count, an uncertified ω twin, or another relaxation:
+    // no certificate.
+    for (name, k, proven, kept, omega) in [
+        ("sign-unproven", 48, Some(47), all(), true),
+        ("sign-no-proof", 48, None, all(), true),
+        ("sign-short", 46, Some(46), all(), true),
+        ("sign-omega-open", 48, Some(48), all(), false),
+        ("sign-other-class", 48, Some(48), (1..16).collect(), true),
+    ] {
+        let (done, agree) = table_4_beside_table_1(name, k, proven, kept, omega);
+        assert_eq!(done, 0, "{name}");
+        assert!(agree.ends_with("-uncertified"), "{name}: {agree}");
+    }
+}
