@@ -740,8 +740,10 @@ where
 /// The certified Table 1 (ω) counts, by prior, views and kept equations, as certificates of
 /// the Table 4 (K) counts of the same relaxations (docs/tables/README.md §Table 4 through
 /// Table 1). The K system is the ω system composed with `ω = K⁻ᵀK⁻¹`, and `ω` fixes the
-/// upper-triangular `K⁻¹` up to the `2^s` focal sign flips (`Prior::focal_sign_symmetries`),
-/// so a K relaxation has at most `2^s · c` solutions when its ω twin has exactly `c`. A K
+/// upper-triangular `K⁻¹` up to the `2^s` focal sign flips (`Prior::focal_sign_symmetries`);
+/// a regular K solution maps to a regular ω solution (the K Jacobian is the ω Jacobian times
+/// that of the map, so both factors are invertible). So a K relaxation has at most `2^s · c`
+/// regular solutions when its ω twin has exactly `c`. A K
 /// result with `2^s · c` solutions that the Krawczyk test proves regular and pairwise
 /// distinct (`proven`) has therefore found them all.
 struct SignCertificates(BTreeMap<(String, usize, Vec<usize>), u64>);
