@@ -689,7 +689,11 @@ where
             let all: &[ClassResult] = by_row.get(&key).map(Vec::as_slice).unwrap_or(&[]);
             let certified = all
                 .iter()
-                .filter(|r| r.certified || through_table1.certifies(r))
+                .filter(|r| {
+                    r.certified
+                        || (row.table == 4
+                            && through_table1.certifies(r, prior.focal_sign_symmetries()))
+                })
                 .count();
             let (classes, balanced) = classes_of(&row);
             let (published_min, published_max) = published(&row);
@@ -759,17 +763,14 @@ impl SignCertificates {
         )
     }
 
-    /// Whether `r`, a Table 4 result, is certified by its Table 1 twin.
-    fn certifies(&self, r: &ClassResult) -> bool {
-        if r.table != 4 || r.proven != Some(r.solutions) {
-            return false;
-        }
-        let Ok(prior) = r.prior.parse::<Prior>() else {
-            return false;
-        };
-        self.0
-            .get(&(r.prior.clone(), r.views, r.kept.clone()))
-            .is_some_and(|&omega| omega << prior.focal_sign_symmetries() == r.solutions)
+    /// Whether `r`, a Table 4 result of a prior with `signs` focal sign symmetries, is
+    /// certified by its Table 1 twin.
+    fn certifies(&self, r: &ClassResult, signs: u32) -> bool {
+        r.proven == Some(r.solutions)
+            && self
+                .0
+                .get(&(r.prior.clone(), r.views, r.kept.clone()))
+                .is_some_and(|&omega| omega << signs == r.solutions)
     }
 }
 
