@@ -200,6 +200,7 @@ mod tests {
             failures: [0; 4],
             rejected: 0,
             lost_per_edge: vec![0; pairs.len()],
+            foreign_pairs: 0,
             edge_conflicts: 0,
             pairs,
         }

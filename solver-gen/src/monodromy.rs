@@ -111,6 +111,11 @@ pub struct MonodromyOptions {
     /// from which [`Monodromy::from_state`] continues exactly where it was (e.g. to save it, so
     /// an interrupted run loses at most the loop in flight); `None`: nothing is saved.
     pub loop_checkpoint: Option<LoopCheckpointHook>,
+    /// Called by `trace_test::solve_certified` after each loop of its monodromy and of its
+    /// witness search, and after each failed round, with the whole state of the run, from
+    /// which `trace_test::resume_certified` continues exactly where it was; `None`: nothing is
+    /// saved.
+    pub certify_checkpoint: Option<crate::trace_test::CertifyCheckpointHook>,
     /// Sign symmetries of the system (each as the unknowns it negates) known to map the
     /// component searched to other components. A node that comes to hold both `x` and `σ(x)`
     /// proves that a path jumped between the two (both cannot lie on one component), and the
@@ -138,6 +143,7 @@ impl std::fmt::Debug for MonodromyOptions {
             .field("progress", &self.progress.is_some())
             .field("checkpoint", &self.checkpoint.is_some())
             .field("loop_checkpoint", &self.loop_checkpoint.is_some())
+            .field("certify_checkpoint", &self.certify_checkpoint.is_some())
             .field("certify_rounds", &self.certify_rounds)
             .finish()
     }
@@ -160,6 +166,7 @@ impl Default for MonodromyOptions {
             progress: None,
             checkpoint: None,
             loop_checkpoint: None,
+            certify_checkpoint: None,
             foreign_symmetries: Vec::new(),
             certify_rounds: crate::trace_test::CERTIFY_ROUNDS,
         }
@@ -564,6 +571,10 @@ pub struct GraphState {
     pub edge_conflicts: usize,
     /// Per edge, the pairs `(a, b)` of the edge's bijection recorded so far, sorted.
     pub pairs: Vec<Vec<(usize, usize)>>,
+    /// [`MonodromyResult::foreign_pairs`] (0 in files written before session 35): a search
+    /// resumed after a proven jump stays stopped.
+    #[serde(default)]
+    pub foreign_pairs: usize,
 }
 
 impl GraphState {
@@ -940,6 +951,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
             rejected: self.rejected,
             lost_per_edge: self.lost.clone(),
             edge_conflicts: maps.conflicts,
+            foreign_pairs: self.foreign_pairs,
             pairs: (0..self.g.edges.len())
                 .map(|e| {
                     let mut p: Vec<(usize, usize)> = maps
@@ -1010,6 +1022,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
         m.rejected = state.rejected;
         m.lost = state.lost_per_edge.clone();
         m.stagnant = state.stagnant;
+        m.foreign_pairs = state.foreign_pairs;
         Ok(m)
     }
 

@@ -72,6 +72,7 @@ use solvers::homotopy::{
     RESOLVABLE_CONDITION,
 };
 use std::cell::RefCell;
+use std::sync::{Arc, Mutex};
 
 /// Modulus of the pencil value `τ`: large enough that the trace of an incomplete set bends
 /// visibly (its second difference is `O(τ²)` against a linear part `O(τ)`), small enough that
@@ -157,7 +158,7 @@ pub const SLICE_MAX_EDGES: usize = 64;
 /// Which unknowns a depth formulation's trace test slices and sums, before the formulation
 /// is known (a whole row of classes): parsed from `intrinsics`, `all`, `depth` or a
 /// comma-separated list of 0-based unknown indices.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum TraceOn {
     /// [`Slice::of`]: the unknown intrinsics (every unknown where none is).
     #[default]
@@ -762,7 +763,7 @@ pub fn trace_test<S: System + ?Sized>(
 /// have grown) continues the search where the last round stopped, with another
 /// [`SLICE_MAX_EDGES`] of edges, instead of starting over on a new curve (docs/homotopy.md
 /// §Witness searches go on across rounds).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WitnessSearch {
     p0: Vec<C64>,
     v: Vec<C64>,
@@ -770,6 +771,55 @@ pub struct WitnessSearch {
     coordinates: Vec<usize>,
     symmetries: Vec<Vec<usize>>,
     state: GraphState,
+}
+
+/// Where a trace test stands when its witness search has finished a loop: with the search
+/// ([`SearchInFlight`]) all a resumed test needs to go on exactly as if it had not stopped.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TestCounters {
+    /// The edge bound of the slice monodromy in flight.
+    max_edges: usize,
+    /// The level of [`SLICE_CHECK_LOOPS`] the search is running to.
+    level: usize,
+    /// Paths the test has tracked outside the search in flight (seed moves, pencils, jumped
+    /// searches), pencil checks, jumps, and the paths of the search tracked by earlier rounds.
+    paths: usize,
+    checks: usize,
+    jumps: usize,
+    earlier_paths: usize,
+    /// The witnesses, residuals and lost paths of the last check.
+    checked: Option<(usize, [f64; 2], usize)>,
+    /// Position of the test's random stream (ChaCha8 words, high and low halves).
+    word_pos: [u64; 2],
+}
+
+/// A trace test in flight, between two loops of its witness search.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SearchInFlight {
+    search: WitnessSearch,
+    counters: TestCounters,
+}
+
+/// How a trace test finds its witnesses.
+enum SearchStart {
+    /// A new search on a curve drawn from the options' seed.
+    New,
+    /// The search an earlier test of the same curve left ([`WitnessSearch`]).
+    Continue(WitnessSearch),
+    /// The test that stopped there, resumed.
+    Resume(SearchInFlight),
+}
+
+/// Receives a trace test's state after each loop of its witness search.
+type InFlightHook = Arc<dyn Fn(&SearchInFlight) + Send + Sync>;
+
+fn word_pos(rng: &ChaCha8Rng) -> [u64; 2] {
+    let w = rng.get_word_pos();
+    [(w >> 64) as u64, w as u64]
+}
+
+fn set_word_pos(rng: &mut ChaCha8Rng, [hi, lo]: [u64; 2]) {
+    rng.set_word_pos((u128::from(hi) << 64) | u128::from(lo));
 }
 
 /// [`trace_test`], continuing the witness search `earlier` when it was made on this curve
@@ -784,6 +834,21 @@ pub fn trace_test_continuing<S: System + ?Sized>(
     slice: &Slice,
     opts: &MonodromyOptions,
     earlier: Option<WitnessSearch>,
+) -> Result<(TraceReport, Option<WitnessSearch>), Error> {
+    let start = earlier.map_or(SearchStart::New, SearchStart::Continue);
+    witness_trace(sys, p0, w0, slice, opts, start, None)
+}
+
+/// The trace test of [`trace_test_continuing`], from `start`, telling `on_loop` where it stands
+/// after each loop of its witness search.
+fn witness_trace<S: System + ?Sized>(
+    sys: &S,
+    p0: &[C64],
+    w0: &[Vec<C64>],
+    slice: &Slice,
+    opts: &MonodromyOptions,
+    start: SearchStart,
+    on_loop: Option<InFlightHook>,
 ) -> Result<(TraceReport, Option<WitnessSearch>), Error> {
     let n = sys.nvars();
     let seed_x = w0
@@ -819,7 +884,17 @@ pub fn trace_test_continuing<S: System + ?Sized>(
     }
     let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
-    let earlier = earlier.filter(|e| e.p0 == p0 && e.coordinates == coords && e.symmetries == h);
+    let on_curve = |e: &WitnessSearch| e.p0 == p0 && e.coordinates == coords && e.symmetries == h;
+    let (earlier, mut resumed) = match start {
+        SearchStart::New => (None, None),
+        SearchStart::Continue(e) => (Some(e).filter(on_curve), None),
+        SearchStart::Resume(r) if on_curve(&r.search) => (Some(r.search), Some(r.counters)),
+        SearchStart::Resume(_) => {
+            return Err(Error::Homotopy(
+                "the saved witness search is not on this fibre's curve".into(),
+            ))
+        }
+    };
     let drawn_v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
     let v = earlier.as_ref().map_or(drawn_v, |e| e.v.clone());
     let curve = || Curve {
@@ -856,10 +931,46 @@ pub fn trace_test_continuing<S: System + ?Sized>(
         }
         Ok(moved.x)
     };
+    let search_of = |state: GraphState| WitnessSearch {
+        p0: p0.to_vec(),
+        v: v.clone(),
+        q: q.clone(),
+        coordinates: coords.to_vec(),
+        symmetries: h.clone(),
+        state,
+    };
+    // The counters of the loop in flight, read by the witness search's loop checkpoint.
+    let live: Arc<Mutex<Option<TestCounters>>> = Arc::new(Mutex::new(None));
+    let loop_checkpoint = on_loop.map(|hook| {
+        let live = live.clone();
+        let curve = (
+            p0.to_vec(),
+            v.clone(),
+            q.clone(),
+            coords.to_vec(),
+            h.clone(),
+        );
+        Arc::new(move |state: &GraphState| {
+            let counters = live.lock().unwrap_or_else(|e| e.into_inner()).clone();
+            let (p0, v, q, coordinates, symmetries) = curve.clone();
+            if let Some(counters) = counters {
+                let search = WitnessSearch {
+                    p0,
+                    v,
+                    q,
+                    coordinates,
+                    symmetries,
+                    state: state.clone(),
+                };
+                hook(&SearchInFlight { search, counters });
+            }
+        }) as crate::monodromy::LoopCheckpointHook
+    });
     let slice_opts = MonodromyOptions {
         seed: opts.seed ^ 0x0051_1ce5,
         node_sampler: None,
         checkpoint: None,
+        loop_checkpoint,
         max_edges: opts.max_edges.max(SLICE_MAX_EDGES),
         tracker: witness_tracker(&opts.tracker),
         ..opts.clone()
@@ -877,9 +988,11 @@ pub fn trace_test_continuing<S: System + ?Sized>(
         .into_iter()
         .filter(|s| !h.contains(s))
         .collect();
-    let mut paths = 0;
-    let mut checks = 0;
-    let mut jumps = 0;
+    let (mut paths, mut checks, mut jumps) = (0, 0, 0);
+    if let Some(c) = &resumed {
+        (paths, checks, jumps) = (c.paths, c.checks, c.jumps);
+        set_word_pos(&mut rng, c.word_pos);
+    }
     let mut carried = earlier.map(|e| e.state);
     'search: loop {
         let search_opts = MonodromyOptions {
@@ -889,8 +1002,23 @@ pub fn trace_test_continuing<S: System + ?Sized>(
         };
         // The paths of an earlier round's search are that round's, not this one's.
         let mut earlier_paths = 0;
-        let mut wl = match carried.take() {
-            Some(mut state) => {
+        // The witnesses, residuals and lost paths of the last check.
+        let mut checked: Option<(usize, [f64; 2], usize)> = None;
+        let mut first_level = 0;
+        let (mut wl, max_edges) = match (carried.take(), resumed.take()) {
+            (Some(state), Some(c)) => {
+                (earlier_paths, checked, first_level) = (c.earlier_paths, c.checked, c.level);
+                let resumed = MonodromyOptions {
+                    seed: state.seed,
+                    max_edges: c.max_edges,
+                    ..search_opts
+                };
+                (
+                    Monodromy::from_state(&slices, &state, &resumed)?,
+                    c.max_edges,
+                )
+            }
+            (Some(mut state), None) => {
                 earlier_paths = state.paths;
                 state.stagnant = 0;
                 let resumed = MonodromyOptions {
@@ -898,16 +1026,29 @@ pub fn trace_test_continuing<S: System + ?Sized>(
                     max_edges: state.edges + slice_opts.max_edges,
                     ..search_opts
                 };
-                Monodromy::from_state(&slices, &state, &resumed)?
+                let max_edges = resumed.max_edges;
+                (Monodromy::from_state(&slices, &state, &resumed)?, max_edges)
             }
-            None => {
+            (None, _) => {
                 paths += 1;
-                Monodromy::new(&slices, &q, &seed_witness()?, &search_opts)?
+                let max_edges = search_opts.max_edges;
+                (
+                    Monodromy::new(&slices, &q, &seed_witness()?, &search_opts)?,
+                    max_edges,
+                )
             }
         };
-        // The witnesses, residuals and lost paths of the last check.
-        let mut checked: Option<(usize, [f64; 2], usize)> = None;
-        for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate() {
+        for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate().skip(first_level) {
+            *live.lock().unwrap_or_else(|e| e.into_inner()) = Some(TestCounters {
+                max_edges,
+                level,
+                paths,
+                checks,
+                jumps,
+                earlier_paths,
+                checked,
+                word_pos: word_pos(&rng),
+            });
             wl.run_until(stagnation)?;
             let searched = wl.result();
             if searched.foreign_pairs > 0 {
@@ -936,16 +1077,8 @@ pub fn trace_test_continuing<S: System + ?Sized>(
                 || !wl.can_grow()
             {
                 let paths = paths + searched.paths_tracked - earlier_paths;
-                let search = WitnessSearch {
-                    p0: p0.to_vec(),
-                    v: v.clone(),
-                    q: q.clone(),
-                    coordinates: coords.to_vec(),
-                    symmetries: h.clone(),
-                    state: wl.state(),
-                };
                 let r = report(residuals, e, paths, lost, checks, stagnation, jumps);
-                return Ok((r, Some(search)));
+                return Ok((r, Some(search_of(wl.state()))));
             }
         }
         unreachable!("the last level returns")
@@ -1083,10 +1216,41 @@ pub struct CertifiedSolutions {
     pub trace: TraceReport,
 }
 
+/// The whole state of a [`solve_certified`] run between two loops of one of its searches,
+/// from which [`resume_certified`] goes on exactly as if the run had not stopped (the
+/// checkpoint of a certified `tables` job; docs/homotopy.md §Resuming a certified run).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CertifyState {
+    /// The monodromy of `W₀`, between two loops.
+    pub monodromy: GraphState,
+    /// Trace tests finished (each failed), with their residuals and the paths they tracked.
+    pub rounds: usize,
+    pub earlier_residuals: Vec<f64>,
+    pub trace_paths: usize,
+    pub stage: CertifyStage,
+}
+
+/// What a [`CertifyState`]'s run was doing.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum CertifyStage {
+    /// The monodromy of `W₀` before the first test.
+    Searching,
+    /// The test of round `rounds`, in flight.
+    Testing(SearchInFlight),
+    /// The test of round `rounds − 1` failed and `W₀` has grown by its loop; the next test
+    /// continues this witness search.
+    Continuing(Option<WitnessSearch>),
+}
+
+/// Receives a [`CertifyState`] after each loop of either search of [`solve_certified`] and
+/// after each failed round (see [`MonodromyOptions::certify_checkpoint`]).
+pub type CertifyCheckpointHook = Arc<dyn Fn(&CertifyState) + Send + Sync>;
+
 /// Monodromy from `(x₀, p₀)`, then the trace test of the larger of its two fibres (the
 /// result is based there, [`MonodromyResult::based_at_larger_fibre`]); while it fails (at most
 /// `opts.certify_rounds` times), add a loop (while [`Monodromy::can_grow`]), saturate again
-/// and re-test, continuing the witness search.
+/// and re-test, continuing the witness search. With `opts.certify_checkpoint` the run
+/// reports its [`CertifyState`] as it goes.
 pub fn solve_certified<S: System + ?Sized>(
     sys: &S,
     p0: &[C64],
@@ -1094,46 +1258,127 @@ pub fn solve_certified<S: System + ?Sized>(
     slice: &Slice,
     opts: &MonodromyOptions,
 ) -> Result<CertifiedSolutions, Error> {
-    let mut m = Monodromy::new(sys, p0, x0, opts)?;
+    let mut m = Monodromy::new(sys, p0, x0, &searching(opts))?;
     m.run()?;
-    let mut extra_paths = 0;
-    let mut round = 0;
-    let mut earlier_residuals = Vec::new();
-    let mut search = None;
+    certify_rounds(sys, m, Rounds::default(), SearchStart::New, slice, opts)
+}
+
+/// Continues a [`solve_certified`] run (same system, slice and options) from a state it
+/// reported, to the same end.
+pub fn resume_certified<S: System + ?Sized>(
+    sys: &S,
+    state: &CertifyState,
+    slice: &Slice,
+    opts: &MonodromyOptions,
+) -> Result<CertifiedSolutions, Error> {
+    let mut m = Monodromy::from_state(sys, &state.monodromy, &searching(opts))?;
+    let done = Rounds {
+        round: state.rounds,
+        earlier_residuals: state.earlier_residuals.clone(),
+        paths: state.trace_paths,
+    };
+    let start = match &state.stage {
+        CertifyStage::Searching => {
+            m.run()?;
+            SearchStart::New
+        }
+        CertifyStage::Testing(t) => SearchStart::Resume(t.clone()),
+        CertifyStage::Continuing(s) => s.clone().map_or(SearchStart::New, SearchStart::Continue),
+    };
+    certify_rounds(sys, m, done, start, slice, opts)
+}
+
+/// The options of `W₀`'s monodromy: each loop reported as [`CertifyStage::Searching`] when
+/// `opts` asks for certify checkpoints.
+fn searching(opts: &MonodromyOptions) -> MonodromyOptions {
+    let loop_checkpoint = opts.certify_checkpoint.clone().map(|hook| {
+        Arc::new(move |state: &GraphState| {
+            hook(&CertifyState {
+                monodromy: state.clone(),
+                rounds: 0,
+                earlier_residuals: Vec::new(),
+                trace_paths: 0,
+                stage: CertifyStage::Searching,
+            })
+        }) as crate::monodromy::LoopCheckpointHook
+    });
+    MonodromyOptions {
+        loop_checkpoint: loop_checkpoint.or_else(|| opts.loop_checkpoint.clone()),
+        ..opts.clone()
+    }
+}
+
+/// The failed rounds of a certified run so far.
+#[derive(Clone, Debug, Default)]
+struct Rounds {
+    round: usize,
+    earlier_residuals: Vec<f64>,
+    paths: usize,
+}
+
+/// The rounds of [`solve_certified`] from `done` on, the first test's search from `start`.
+fn certify_rounds<S: System + ?Sized>(
+    sys: &S,
+    mut m: Monodromy<'_, S>,
+    mut done: Rounds,
+    mut start: SearchStart,
+    slice: &Slice,
+    opts: &MonodromyOptions,
+) -> Result<CertifiedSolutions, Error> {
+    let state = |m: &Monodromy<'_, S>, done: &Rounds, stage| CertifyState {
+        monodromy: m.state(),
+        rounds: done.round,
+        earlier_residuals: done.earlier_residuals.clone(),
+        trace_paths: done.paths,
+        stage,
+    };
     loop {
         // The base may have lost solutions its node holds (MonodromyResult::count): test
         // the larger fibre, which then becomes the result's base. On an unchanged base the
         // witness search goes on from the last round's (WitnessSearch).
         let fibre = m.result().based_at_larger_fibre();
-        let (mut trace, kept) = trace_test_continuing(
+        let on_loop = opts.certify_checkpoint.clone().map(|hook| {
+            let at = state(&m, &done, CertifyStage::Searching);
+            Arc::new(move |t: &SearchInFlight| {
+                hook(&CertifyState {
+                    stage: CertifyStage::Testing(t.clone()),
+                    ..at.clone()
+                })
+            }) as InFlightHook
+        });
+        let (mut trace, kept) = witness_trace(
             sys,
             &fibre.parameters,
             &fibre.solutions,
             slice,
             &MonodromyOptions {
-                seed: opts.seed.wrapping_add(round as u64),
+                seed: opts.seed.wrapping_add(done.round as u64),
                 ..opts.clone()
             },
-            search.take(),
+            std::mem::replace(&mut start, SearchStart::New),
+            on_loop,
         )?;
-        search = kept;
-        extra_paths += trace.paths_tracked;
-        round += 1;
+        done.paths += trace.paths_tracked;
+        done.round += 1;
         // More solutions cannot raise a separation (a minimum over pairs): a fibre that no
         // slice separates ends the rounds.
-        if trace.certifies() || !trace.separates() || round >= opts.certify_rounds.max(1) {
+        if trace.certifies() || !trace.separates() || done.round >= opts.certify_rounds.max(1) {
             let mut monodromy = fibre;
-            monodromy.paths_tracked += extra_paths;
-            trace.paths_tracked = extra_paths;
-            trace.earlier_residuals = earlier_residuals;
+            monodromy.paths_tracked += done.paths;
+            trace.paths_tracked = done.paths;
+            trace.earlier_residuals = done.earlier_residuals;
             return Ok(CertifiedSolutions { monodromy, trace });
         }
-        earlier_residuals.push(trace.residual);
+        done.earlier_residuals.push(trace.residual);
         // At the edge bound only the witness search goes on.
         if m.can_grow() {
             m.add_loop();
             m.saturate()?;
         }
+        if let Some(hook) = &opts.certify_checkpoint {
+            hook(&state(&m, &done, CertifyStage::Continuing(kept.clone())));
+        }
+        start = kept.map_or(SearchStart::New, SearchStart::Continue);
     }
 }
 
@@ -1248,6 +1493,22 @@ pub fn resume_formulation<S: System + ?Sized>(
     let mut m = Monodromy::from_state(sys, state, &opts)?;
     m.run()?;
     Ok(m.result())
+}
+
+/// Continues a certified run of [`solve_formulation_with`] (same options and `on`) from a
+/// state it reported ([`MonodromyOptions::certify_checkpoint`]), to its end.
+pub fn resume_certified_formulation<S: System + ?Sized>(
+    form: &crate::formulation::Formulation,
+    sys: &S,
+    state: &CertifyState,
+    on: &TraceOn,
+    opts: &MonodromyOptions,
+) -> Result<CertifiedSolutions, Error> {
+    let opts = MonodromyOptions {
+        node_sampler: Some(node_sampler(form)),
+        ..opts.clone()
+    };
+    resume_certified(sys, state, &on.slice(form)?, &opts)
 }
 
 /// Attempts at moving the seed solution to a generic base node before giving up.
@@ -1778,6 +2039,77 @@ mod tests {
             reserve: Vec::new(),
         };
         assert!(trace_test(&Toy, &p, w0, &flip_on_j, &opts).is_err());
+    }
+
+    /// A certified run resumed from any state it reported ends exactly where the whole run
+    /// does: same solutions, paths and residuals, bit for bit. The toy, stopped at its first
+    /// saturation, needs several rounds, so every stage is among the states; each goes
+    /// through RON text, as the `tables` checkpoint does.
+    #[test]
+    fn a_certified_run_resumes_from_any_state_it_reported_to_the_same_end() {
+        let (x0, p) = toy_start();
+        let saved = Arc::new(Mutex::new(Vec::<CertifyState>::new()));
+        let sink = saved.clone();
+        let opts = MonodromyOptions {
+            stagnation_loops: 0,
+            initial_edges: 2,
+            certify_rounds: 6,
+            certify_checkpoint: Some(Arc::new(move |s: &CertifyState| {
+                sink.lock().unwrap().push(s.clone())
+            })),
+            ..Default::default()
+        };
+        let all = Slice::all(2);
+        let full = solve_certified(&Toy, &p, &x0, &all, &opts).unwrap();
+        assert!(full.trace.certifies(), "{:?}", full.trace);
+        let saved = saved.lock().unwrap().clone();
+        let stages: Vec<&str> = saved
+            .iter()
+            .map(|s| match s.stage {
+                CertifyStage::Searching => "searching",
+                CertifyStage::Testing(_) => "testing",
+                CertifyStage::Continuing(_) => "continuing",
+            })
+            .collect();
+        eprintln!("{} states: {stages:?}", saved.len());
+        for stage in ["searching", "testing", "continuing"] {
+            assert!(stages.contains(&stage), "{stages:?}");
+        }
+        let quiet = MonodromyOptions {
+            certify_checkpoint: None,
+            ..opts.clone()
+        };
+        let end = |c: &CertifiedSolutions| format!("{:?} {:?}", c.monodromy, c.trace);
+        for state in &saved {
+            let text = ron::to_string(state).unwrap();
+            let read: CertifyState = ron::from_str(&text).unwrap();
+            assert_eq!(&read, state);
+            let resumed = resume_certified(&Toy, &read, &all, &quiet).unwrap();
+            assert_eq!(end(&resumed), end(&full), "from {state:?}");
+        }
+        // A state of another seed is refused.
+        let other = MonodromyOptions {
+            seed: 2,
+            ..quiet.clone()
+        };
+        assert!(resume_certified(&Toy, &saved[0], &all, &other).is_err());
+    }
+
+    /// The toy's tests make one pencil check each, so the test above never draws from a
+    /// restored stream: a stream set to a saved position draws what the original draws next,
+    /// also past 2⁶⁴ words (the high half).
+    #[test]
+    fn a_random_stream_restored_at_its_saved_position_draws_the_same() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        rng.set_word_pos((3u128 << 64) + 5);
+        let _: f64 = rng.gen_range(0.0..1.0);
+        let at = word_pos(&rng);
+        assert_eq!(at[0], 3);
+        let next: Vec<f64> = (0..5).map(|_| rng.gen_range(0.0..1.0)).collect();
+        let mut again = ChaCha8Rng::seed_from_u64(7);
+        set_word_pos(&mut again, at);
+        let drawn: Vec<f64> = (0..5).map(|_| again.gen_range(0.0..1.0)).collect();
+        assert_eq!(drawn, next);
     }
 
     #[test]

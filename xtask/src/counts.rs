@@ -11,7 +11,9 @@ use solver_gen::monodromy::{
     GraphState, LoopCheckpointHook, MonodromyOptions, MonodromyResult, Progress, ProgressHook,
 };
 use solver_gen::prior::Prior;
-use solver_gen::trace_test::{start_data_at, TraceOn, CERTIFY_ROUNDS};
+use solver_gen::trace_test::{
+    start_data_at, CertifyCheckpointHook, CertifyState, TraceOn, CERTIFY_ROUNDS,
+};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -77,6 +79,13 @@ pub fn partial_path(job: &Job, root: &Path) -> PathBuf {
 /// (`class_00003.graph.ron`, [`SavedGraph`]). Removed once the result is written.
 pub fn graph_path(job: &Job, root: &Path) -> PathBuf {
     job.path(root).with_extension("graph.ron")
+}
+
+/// The exact state of a certified class in flight, between two loops of its monodromy or of
+/// its witness search (`class_00003.certify.ron`, [`SavedCertify`]). Removed once the result
+/// is written.
+pub fn certify_path(job: &Job, root: &Path) -> PathBuf {
+    job.path(root).with_extension("certify.ron")
 }
 
 /// `cargo xtask tables --inspect FILE`: the audit ([`solver_gen::audit`]) of the loop state
@@ -195,6 +204,23 @@ fn flip_names(flips: usize) -> String {
         .join(", ")
 }
 
+/// The saved state of a certified class, if any, checked against this run's slice and seed.
+fn saved_certified(path: &Path, on: &TraceOn, seed: u64) -> Result<Option<SavedCertify>, String> {
+    let Some(saved) = load_state::<SavedCertify>(path)? else {
+        return Ok(None);
+    };
+    if &saved.on != on || saved.state.monodromy.seed != seed {
+        return Err(format!(
+            "{} is the state of a certified run with --trace-on {:?} and seed {}, this one has \
+             {on:?} and seed {seed}: rerun with those, or remove the file to start afresh",
+            path.display(),
+            saved.on,
+            saved.state.monodromy.seed
+        ));
+    }
+    Ok(Some(saved))
+}
+
 /// Totals of a finished first graph, kept while the second one runs.
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 struct FirstGraph {
@@ -224,30 +250,79 @@ struct SavedGraphRef<'a> {
     spent: Spent,
 }
 
-fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState, spent: Spent) {
-    let written = ron::to_string(&SavedGraphRef {
-        first,
-        state,
-        spent,
-    })
-    .map_err(|e| e.to_string())
-    .and_then(|text| solvers::atomic::write(path, &text).map_err(|e| e.to_string()));
+/// The file of [`certify_path`]: a certified run's state ([`CertifyState`], resumed by
+/// `resume_certified` as if it had not stopped), the unknowns its trace tests slice, and the
+/// time spent on the class up to the save.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+struct SavedCertify {
+    on: TraceOn,
+    state: CertifyState,
+    spent: Spent,
+}
+
+/// [`SavedCertify`] by reference, so that saving does not copy the state.
+#[derive(serde::Serialize)]
+struct SavedCertifyRef<'a> {
+    on: &'a TraceOn,
+    state: &'a CertifyState,
+    spent: Spent,
+}
+
+/// Writes `value` to `path` atomically; a failure is reported, not fatal (the run goes on,
+/// and at worst resumes from an older state).
+fn save_state(path: &Path, value: &impl serde::Serialize) {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let written = std::fs::create_dir_all(dir)
+        .map_err(|e| format!("cannot create {}: {e}", dir.display()))
+        .and_then(|()| ron::to_string(value).map_err(|e| e.to_string()))
+        .and_then(|text| solvers::atomic::write(path, &text).map_err(|e| e.to_string()));
     if let Err(e) = written {
         eprintln!("loop state not saved: {e}");
     }
 }
 
-fn load_graph(path: &Path) -> Result<Option<SavedGraph>, String> {
+fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState, spent: Spent) {
+    let saved = SavedGraphRef {
+        first,
+        state,
+        spent,
+    };
+    save_state(path, &saved);
+}
+
+/// A saved state, `None` when there is none.
+fn load_state<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T>, String> {
     match std::fs::read_to_string(path) {
         Ok(text) => ron::from_str(&text).map(Some).map_err(|e| {
             format!(
-                "{}: {e}; remove it to resume from the checkpoint",
+                "{}: {e}; remove it to run the class without it",
                 path.display()
             )
         }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(format!("{}: {e}", path.display())),
     }
+}
+
+fn load_graph(path: &Path) -> Result<Option<SavedGraph>, String> {
+    load_state(path)
+}
+
+/// A hook that saves a certified run's state to `path` after each loop, with the time spent
+/// on the class: `earlier` by the processes before this one, and this one's since `clock`.
+fn certify_saver(path: &Path, on: &TraceOn, earlier: Spent, clock: Clock) -> CertifyCheckpointHook {
+    let (path, on) = (path.to_path_buf(), on.clone());
+    Arc::new(move |state| {
+        let spent = earlier.plus_since(&clock);
+        save_state(
+            &path,
+            &SavedCertifyRef {
+                on: &on,
+                state,
+                spent,
+            },
+        )
+    })
 }
 
 /// A hook that saves the state after each loop to `path`, with the time spent on the class:
@@ -266,6 +341,7 @@ fn graph_saver(
 struct Hooks {
     partial: PathBuf,
     graph: PathBuf,
+    certify: PathBuf,
     progress: ProgressHook,
 }
 
@@ -320,8 +396,12 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
 /// batch that found new solutions, the solutions at the base ([`partial_path`]): a class with
 /// only that one (killed during its first saturation) resumes from those solutions with the
 /// same seed, so the same nodes, tracking its paths again. An interrupted class thus loses at
-/// most one loop, not hours. A certified run starts afresh (the trace test needs the whole
-/// run's record), and writes no checkpoint.
+/// most one loop, not hours.
+///
+/// With `certify`, the run saves its whole state ([`certify_path`], [`CertifyState`]) after
+/// each loop of the monodromy and of the trace test's witness search, and after each failed
+/// round: a class with one goes on exactly as if it had not stopped (same seed and `--trace-on`
+/// required), losing at most one loop and one pencil check.
 fn solve(
     job: &Job,
     seed: u64,
@@ -340,7 +420,15 @@ fn solve(
     } else {
         load_graph(&hooks.graph)?
     };
-    let earlier = saved.as_ref().map_or(Spent::default(), |s| s.spent);
+    let saved_certify = match trace {
+        Some(on) => saved_certified(&hooks.certify, on, seed)?,
+        None => None,
+    };
+    let earlier = saved
+        .as_ref()
+        .map(|s| s.spent)
+        .or(saved_certify.as_ref().map(|s| s.spent))
+        .unwrap_or_default();
     let opts = MonodromyOptions {
         seed,
         stagnation_loops,
@@ -352,6 +440,7 @@ fn solve(
         loop_checkpoint: trace
             .is_none()
             .then(|| graph_saver(&hooks.graph, None, earlier, clock)),
+        certify_checkpoint: trace.map(|on| certify_saver(&hooks.certify, on, earlier, clock)),
         ..Default::default()
     };
     let second = |first: FirstGraph| MonodromyOptions {
@@ -383,7 +472,16 @@ fn solve(
             earlier,
         ));
     }
-    let (result, report) = if let Some(SavedGraph { state, .. }) = &saved {
+    let (result, report) = if let (Some(s), Some(on)) = (&saved_certify, trace) {
+        eprintln!(
+            "{name}: resuming the certified run ({} failed rounds, {} solutions) from {}",
+            s.state.rounds,
+            s.state.monodromy.solutions.len(),
+            hooks.certify.display()
+        );
+        let c = generate::resume_certified(&form, &s.state, on, &opts)?;
+        (c.monodromy, Some(c.trace))
+    } else if let Some(SavedGraph { state, .. }) = &saved {
         if state.seed != seed {
             return Err(format!(
                 "{} is the state of seed {} and this class's seed is now {seed}: rerun with \
@@ -563,6 +661,7 @@ pub fn run_counts(
             let hooks = Hooks {
                 partial: partial_path(j, out),
                 graph: graph_path(j, out),
+                certify: certify_path(j, out),
                 progress: progress_hook(j, &bar),
             };
             solve(j, s, certify, stagnation_loops, hooks)
@@ -571,6 +670,7 @@ pub fn run_counts(
             // The result is written: its checkpoints have served.
             let _ = std::fs::remove_file(partial_path(job, out));
             let _ = std::fs::remove_file(graph_path(job, out));
+            let _ = std::fs::remove_file(certify_path(job, out));
             if first {
                 bar.set_length(total as u64);
                 first = false;

@@ -7,7 +7,8 @@ use solver_gen::codegen::{self, SolverSpec};
 use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{CheckpointHook, MonodromyOptions};
 use solver_gen::trace_test::{
-    extend_formulation, resume_formulation, solve_formulation_with, start_data, TraceOn,
+    extend_formulation, resume_certified_formulation, resume_formulation, solve_formulation_with,
+    start_data, CertifiedSolutions, CertifyState, TraceOn,
 };
 use solvers::generated;
 use solvers::homotopy::System;
@@ -63,6 +64,16 @@ pub fn resume(
     opts: &MonodromyOptions,
 ) -> Result<solver_gen::monodromy::MonodromyResult, String> {
     resume_formulation(form, evaluator(form), state, opts).map_err(|e| e.to_string())
+}
+
+/// [`solver_gen::trace_test::resume_certified_formulation`] on the fastest evaluator of `form`.
+pub fn resume_certified(
+    form: &Formulation,
+    state: &CertifyState,
+    on: &TraceOn,
+    opts: &MonodromyOptions,
+) -> Result<CertifiedSolutions, String> {
+    resume_certified_formulation(form, evaluator(form), state, on, opts).map_err(|e| e.to_string())
 }
 
 /// Monodromy on the fastest evaluator of `form`.

@@ -235,3 +235,53 @@ fn a_class_killed_between_loops_continues_exactly_where_it_stopped() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// The certified-run states under `dir` (`class_*.certify.ron`) saved in a trace test after
+/// at least one pencil check, so that the resumed test draws from a restored random stream.
+fn tested_states(dir: &Path) -> Vec<PathBuf> {
+    ending(dir, ".certify.ron")
+        .into_iter()
+        .filter(|p| {
+            std::fs::read_to_string(p)
+                .is_ok_and(|t| t.contains("Testing(") && !t.contains("checks:0"))
+        })
+        .collect()
+}
+
+/// A certified class (Table 1, 11000 M = 2: 20 solutions, three pencil checks, ~25 s) killed
+/// inside its trace test, after a pencil check, resumes from its `.certify.ron` to the result
+/// of an uninterrupted run: the same count, paths and trace residuals, bit for bit. Another
+/// seed may not take the state over.
+#[test]
+fn a_certified_class_killed_in_its_trace_test_continues_exactly_where_it_stopped() {
+    let (reference, killed) = (tmp("whole-certified"), tmp("certified-killed"));
+    let m2 = ["--views", "2", "--trace"];
+    assert!(counts(&reference, &m2).status().unwrap().success());
+    let certified = |dir: &Path| {
+        let v = result(dir);
+        let trace = ["certified", "trace_residual", "trace_residual_wide"].map(|k| v[k].clone());
+        (record(dir), trace)
+    };
+    let expected = certified(&reference);
+    assert_eq!(expected.1[0], serde_json::Value::Bool(true), "{expected:?}");
+
+    kill_once_saved(&killed, &m2, tested_states);
+    let other = counts(&killed, &["--views", "2", "--trace", "--seed", "7"])
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        !other.status.success() && log.contains("is the state of a certified run"),
+        "{log}"
+    );
+
+    let log = rerun(&killed, &m2);
+    assert!(log.contains("resuming the certified run"), "{log}");
+    assert_eq!(certified(&killed), expected);
+    assert_eq!(merged(&killed), merged(&reference));
+    assert!(ending(&killed, ".certify.ron").is_empty());
+    for d in [reference, killed] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
