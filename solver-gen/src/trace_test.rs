@@ -1240,6 +1240,10 @@ pub enum CertifyStage {
     /// The test of round `rounds − 1` failed and `W₀` has grown by its loop; the next test
     /// continues this witness search.
     Continuing(Option<WitnessSearch>),
+    /// The test of round `rounds − 1` failed, the last that the run's `certify_rounds`
+    /// allowed (its end, uncertified): a resume with more rounds grows `W₀` by a loop and
+    /// goes on as a run with that many rounds from the start would.
+    Failed(Option<WitnessSearch>),
 }
 
 /// Receives a [`CertifyState`] after each loop of either search of [`solve_certified`] and
@@ -1284,6 +1288,17 @@ pub fn resume_certified<S: System + ?Sized>(
         }
         CertifyStage::Testing(t) => SearchStart::Resume(t.clone()),
         CertifyStage::Continuing(s) => s.clone().map_or(SearchStart::New, SearchStart::Continue),
+        CertifyStage::Failed(s) => {
+            if done.round >= opts.certify_rounds.max(1) {
+                return Err(Error::Homotopy(format!(
+                    "the saved run ended after {} failed trace tests: more rounds than that \
+                     continue it",
+                    done.round
+                )));
+            }
+            grow(&mut m)?;
+            s.clone().map_or(SearchStart::New, SearchStart::Continue)
+        }
     };
     certify_rounds(sys, m, done, start, slice, opts)
 }
@@ -1362,7 +1377,16 @@ fn certify_rounds<S: System + ?Sized>(
         done.round += 1;
         // More solutions cannot raise a separation (a minimum over pairs): a fibre that no
         // slice separates ends the rounds.
-        if trace.certifies() || !trace.separates() || done.round >= opts.certify_rounds.max(1) {
+        let last = done.round >= opts.certify_rounds.max(1);
+        if trace.certifies() || !trace.separates() || last {
+            // More rounds could still certify a separated fibre.
+            if let (Some(hook), true) = (&opts.certify_checkpoint, last && !trace.certifies()) {
+                if trace.separates() {
+                    let mut failed = done.clone();
+                    failed.earlier_residuals.push(trace.residual);
+                    hook(&state(&m, &failed, CertifyStage::Failed(kept.clone())));
+                }
+            }
             let mut monodromy = fibre;
             monodromy.paths_tracked += done.paths;
             trace.paths_tracked = done.paths;
@@ -1370,16 +1394,22 @@ fn certify_rounds<S: System + ?Sized>(
             return Ok(CertifiedSolutions { monodromy, trace });
         }
         done.earlier_residuals.push(trace.residual);
-        // At the edge bound only the witness search goes on.
-        if m.can_grow() {
-            m.add_loop();
-            m.saturate()?;
-        }
+        grow(&mut m)?;
         if let Some(hook) = &opts.certify_checkpoint {
             hook(&state(&m, &done, CertifyStage::Continuing(kept.clone())));
         }
         start = kept.map_or(SearchStart::New, SearchStart::Continue);
     }
+}
+
+/// The monodromy of `W₀` after a failed round: one more loop, saturated. At the edge bound
+/// only the witness search goes on.
+fn grow<S: System + ?Sized>(m: &mut Monodromy<'_, S>) -> Result<(), Error> {
+    if m.can_grow() {
+        m.add_loop();
+        m.saturate()?;
+    }
+    Ok(())
 }
 
 /// Relative size of the generic perturbation added to a synthetic node (see
@@ -2069,6 +2099,7 @@ mod tests {
                 CertifyStage::Searching => "searching",
                 CertifyStage::Testing(_) => "testing",
                 CertifyStage::Continuing(_) => "continuing",
+                CertifyStage::Failed(_) => "failed",
             })
             .collect();
         eprintln!("{} states: {stages:?}", saved.len());
@@ -2093,6 +2124,41 @@ mod tests {
             ..quiet.clone()
         };
         assert!(resume_certified(&Toy, &saved[0], &all, &other).is_err());
+    }
+
+    /// An uncertified run's last state (`Failed`) continues with more rounds to the end of a
+    /// run that had those rounds from the start, bit for bit; with no more rounds it is an
+    /// error, not a silent repeat.
+    #[test]
+    fn an_uncertified_run_continues_with_more_rounds_to_the_end_of_a_longer_run() {
+        let (x0, p) = toy_start();
+        let last = Arc::new(Mutex::new(None::<CertifyState>));
+        let sink = last.clone();
+        let opts = |rounds| MonodromyOptions {
+            stagnation_loops: 0,
+            initial_edges: 2,
+            certify_rounds: rounds,
+            ..Default::default()
+        };
+        let once = MonodromyOptions {
+            certify_checkpoint: Some(Arc::new(move |s: &CertifyState| {
+                *sink.lock().unwrap() = Some(s.clone())
+            })),
+            ..opts(1)
+        };
+        let all = Slice::all(2);
+        let short = solve_certified(&Toy, &p, &x0, &all, &once).unwrap();
+        assert!(!short.trace.certifies());
+        let state = last.lock().unwrap().clone().expect("a last state");
+        assert!(matches!(state.stage, CertifyStage::Failed(_)), "{state:?}");
+        assert_eq!(state.rounds, 1);
+        assert_eq!(state.earlier_residuals, [short.trace.residual]);
+        let end = |c: &CertifiedSolutions| format!("{:?} {:?}", c.monodromy, c.trace);
+        let longer = solve_certified(&Toy, &p, &x0, &all, &opts(6)).unwrap();
+        assert!(longer.trace.certifies());
+        let continued = resume_certified(&Toy, &state, &all, &opts(6)).unwrap();
+        assert_eq!(end(&continued), end(&longer));
+        assert!(resume_certified(&Toy, &state, &all, &opts(1)).is_err());
     }
 
     /// The toy's tests make one pencil check each, so the test above never draws from a

@@ -12,7 +12,7 @@ use solver_gen::monodromy::{
 };
 use solver_gen::prior::Prior;
 use solver_gen::trace_test::{
-    start_data_at, CertifyCheckpointHook, CertifyState, TraceOn, CERTIFY_ROUNDS,
+    start_data_at, CertifyCheckpointHook, CertifyStage, CertifyState, TraceOn, CERTIFY_ROUNDS,
 };
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -86,6 +86,14 @@ pub fn graph_path(job: &Job, root: &Path) -> PathBuf {
 /// is written.
 pub fn certify_path(job: &Job, root: &Path) -> PathBuf {
     job.path(root).with_extension("certify.ron")
+}
+
+/// The last state of a certified class whose rounds all failed (`class_00003.continue.ron`, a
+/// [`SavedCertify`] at `CertifyStage::Failed`): kept beside the uncertified result, so that
+/// `--retry-uncertified --certify-rounds N` with `N` above the rounds run continues the class
+/// instead of starting it over. Removed once the class's result is certified.
+pub fn continue_path(job: &Job, root: &Path) -> PathBuf {
+    job.path(root).with_extension("continue.ron")
 }
 
 /// `cargo xtask tables --inspect FILE`: the audit ([`solver_gen::audit`]) of the loop state
@@ -204,11 +212,37 @@ fn flip_names(flips: usize) -> String {
         .join(", ")
 }
 
-/// The saved state of a certified class, if any, checked against this run's slice and seed.
-fn saved_certified(path: &Path, on: &TraceOn, seed: u64) -> Result<Option<SavedCertify>, String> {
-    let Some(saved) = load_state::<SavedCertify>(path)? else {
+/// The saved state of a certified class to go on from, checked against this run's slice and
+/// seed: the run in flight ([`certify_path`]), else the end of an uncertified run
+/// ([`continue_path`]) when `certify` allows more rounds than it ran (with no more, the class
+/// starts afresh, and says so).
+fn saved_certified(
+    hooks: &Hooks,
+    certify: &Certify,
+    seed: u64,
+) -> Result<Option<SavedCertify>, String> {
+    let mut path = &hooks.certify;
+    let mut saved = load_state::<SavedCertify>(path)?;
+    if saved.is_none() {
+        path = &hooks.continued;
+        saved = load_state::<SavedCertify>(path)?.filter(|s| {
+            let more = certify.rounds > s.state.rounds;
+            if !more {
+                eprintln!(
+                    "{}: the class ran {} rounds; starting afresh (--certify-rounds above {} \
+                     continues it)",
+                    path.display(),
+                    s.state.rounds,
+                    s.state.rounds
+                );
+            }
+            more
+        });
+    }
+    let Some(saved) = saved else {
         return Ok(None);
     };
+    let on = &certify.on;
     if &saved.on != on || saved.state.monodromy.seed != seed {
         return Err(format!(
             "{} is the state of a certified run with --trace-on {:?} and seed {}, this one has \
@@ -308,14 +342,25 @@ fn load_graph(path: &Path) -> Result<Option<SavedGraph>, String> {
     load_state(path)
 }
 
-/// A hook that saves a certified run's state to `path` after each loop, with the time spent
-/// on the class: `earlier` by the processes before this one, and this one's since `clock`.
-fn certify_saver(path: &Path, on: &TraceOn, earlier: Spent, clock: Clock) -> CertifyCheckpointHook {
-    let (path, on) = (path.to_path_buf(), on.clone());
+/// A hook that saves a certified run's state after each loop to `hooks.certify`, and its
+/// last state after failed rounds to `hooks.continued`, with the time spent on the class:
+/// `earlier` by the processes before this one, and this one's since `clock`.
+fn certify_saver(
+    hooks: &Hooks,
+    on: &TraceOn,
+    earlier: Spent,
+    clock: Clock,
+) -> CertifyCheckpointHook {
+    let (in_flight, failed) = (hooks.certify.clone(), hooks.continued.clone());
+    let on = on.clone();
     Arc::new(move |state| {
         let spent = earlier.plus_since(&clock);
+        let path = match state.stage {
+            CertifyStage::Failed(_) => &failed,
+            _ => &in_flight,
+        };
         save_state(
-            &path,
+            path,
             &SavedCertifyRef {
                 on: &on,
                 state,
@@ -342,6 +387,7 @@ struct Hooks {
     partial: PathBuf,
     graph: PathBuf,
     certify: PathBuf,
+    continued: PathBuf,
     progress: ProgressHook,
 }
 
@@ -420,8 +466,8 @@ fn solve(
     } else {
         load_graph(&hooks.graph)?
     };
-    let saved_certify = match trace {
-        Some(on) => saved_certified(&hooks.certify, on, seed)?,
+    let saved_certify = match certify {
+        Some(c) => saved_certified(&hooks, c, seed)?,
         None => None,
     };
     let earlier = saved
@@ -433,14 +479,14 @@ fn solve(
         seed,
         stagnation_loops,
         certify_rounds: certify.map_or(CERTIFY_ROUNDS, |c| c.rounds),
-        progress: Some(hooks.progress),
+        progress: Some(hooks.progress.clone()),
         checkpoint: trace.is_none().then(|| {
             generate::checkpointer(&form, &form.dropped_names(), seed, &name, &hooks.partial)
         }),
         loop_checkpoint: trace
             .is_none()
             .then(|| graph_saver(&hooks.graph, None, earlier, clock)),
-        certify_checkpoint: trace.map(|on| certify_saver(&hooks.certify, on, earlier, clock)),
+        certify_checkpoint: trace.map(|on| certify_saver(&hooks, on, earlier, clock)),
         ..Default::default()
     };
     let second = |first: FirstGraph| MonodromyOptions {
@@ -474,10 +520,9 @@ fn solve(
     }
     let (result, report) = if let (Some(s), Some(on)) = (&saved_certify, trace) {
         eprintln!(
-            "{name}: resuming the certified run ({} failed rounds, {} solutions) from {}",
+            "{name}: resuming the certified run ({} failed rounds, {} solutions)",
             s.state.rounds,
             s.state.monodromy.solutions.len(),
-            hooks.certify.display()
         );
         let c = generate::resume_certified(&form, &s.state, on, &opts)?;
         (c.monodromy, Some(c.trace))
@@ -662,6 +707,7 @@ pub fn run_counts(
                 partial: partial_path(j, out),
                 graph: graph_path(j, out),
                 certify: certify_path(j, out),
+                continued: continue_path(j, out),
                 progress: progress_hook(j, &bar),
             };
             solve(j, s, certify, stagnation_loops, hooks)
@@ -671,6 +717,10 @@ pub fn run_counts(
             let _ = std::fs::remove_file(partial_path(job, out));
             let _ = std::fs::remove_file(graph_path(job, out));
             let _ = std::fs::remove_file(certify_path(job, out));
+            // An uncertified end keeps its last state for a run with more rounds.
+            if counts::read_result(&job.path(out)).is_ok_and(|r| r.is_some_and(|r| r.certified)) {
+                let _ = std::fs::remove_file(continue_path(job, out));
+            }
             if first {
                 bar.set_length(total as u64);
                 first = false;
