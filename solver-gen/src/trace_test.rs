@@ -800,6 +800,13 @@ pub struct SearchInFlight {
     counters: TestCounters,
 }
 
+impl SearchInFlight {
+    /// Loops of the witness search so far (its edges − 1).
+    pub fn loops(&self) -> usize {
+        self.search.state.edges.saturating_sub(1)
+    }
+}
+
 /// How a trace test finds its witnesses.
 enum SearchStart {
     /// A new search on a curve drawn from the options' seed.
@@ -811,7 +818,7 @@ enum SearchStart {
 }
 
 /// Receives a trace test's state after each loop of its witness search.
-type InFlightHook = Arc<dyn Fn(&SearchInFlight) + Send + Sync>;
+pub type InFlightHook = Arc<dyn Fn(&SearchInFlight) + Send + Sync>;
 
 fn word_pos(rng: &ChaCha8Rng) -> [u64; 2] {
     let w = rng.get_word_pos();
@@ -837,6 +844,22 @@ pub fn trace_test_continuing<S: System + ?Sized>(
 ) -> Result<(TraceReport, Option<WitnessSearch>), Error> {
     let start = earlier.map_or(SearchStart::New, SearchStart::Continue);
     witness_trace(sys, p0, w0, slice, opts, start, None)
+}
+
+/// [`trace_test`], telling `on_loop` where it stands after each loop of its witness search, and
+/// resumed from `from`, a state it told (same system, fibre, slice and options), to the report
+/// the test gives without stopping (the checkpoint of `cargo xtask certify --trace --state`).
+pub fn trace_test_resumable<S: System + ?Sized>(
+    sys: &S,
+    p0: &[C64],
+    w0: &[Vec<C64>],
+    slice: &Slice,
+    opts: &MonodromyOptions,
+    from: Option<SearchInFlight>,
+    on_loop: Option<InFlightHook>,
+) -> Result<TraceReport, Error> {
+    let start = from.map_or(SearchStart::New, SearchStart::Resume);
+    witness_trace(sys, p0, w0, slice, opts, start, on_loop).map(|(report, _)| report)
 }
 
 /// The trace test of [`trace_test_continuing`], from `start`, telling `on_loop` where it stands
@@ -2159,6 +2182,40 @@ mod tests {
         let continued = resume_certified(&Toy, &state, &all, &opts(6)).unwrap();
         assert_eq!(end(&continued), end(&longer));
         assert!(resume_certified(&Toy, &state, &all, &opts(1)).is_err());
+    }
+
+    /// A trace test resumed from any state it reported gives the report of the whole test:
+    /// an incomplete fibre, whose witness search runs to the last level; a state of another
+    /// fibre is refused.
+    #[test]
+    fn a_trace_test_resumes_from_any_state_of_its_witness_search() {
+        let (p, opts, full) = toy_certified();
+        let partial = &full.monodromy.solutions[1..];
+        let all = Slice::all(2);
+        let saved = Arc::new(Mutex::new(Vec::<SearchInFlight>::new()));
+        let sink = saved.clone();
+        let hook: InFlightHook =
+            Arc::new(move |s: &SearchInFlight| sink.lock().unwrap().push(s.clone()));
+        let whole = trace_test_resumable(&Toy, &p, partial, &all, &opts, None, Some(hook)).unwrap();
+        assert!(!whole.certifies());
+        assert_eq!(whole, trace_test(&Toy, &p, partial, &all, &opts).unwrap());
+        let saved = saved.lock().unwrap().clone();
+        assert!(saved.len() > SLICE_CHECK_LOOPS[3], "{} states", saved.len());
+        for state in &saved {
+            let resumed =
+                trace_test_resumable(&Toy, &p, partial, &all, &opts, Some(state.clone()), None);
+            assert_eq!(resumed.unwrap(), whole);
+        }
+        let other = trace_test_resumable(
+            &Toy,
+            &p,
+            partial,
+            &on(&[0]),
+            &opts,
+            Some(saved[0].clone()),
+            None,
+        );
+        assert!(other.is_err());
     }
 
     /// The toy's tests make one pencil check each, so the test above never draws from a

@@ -7,7 +7,7 @@
 use solver_gen::certify::certify_start_data;
 use solver_gen::formulation::Formulation;
 use solver_gen::monodromy::MonodromyOptions;
-use solver_gen::trace_test::{trace_test, TraceOn};
+use solver_gen::trace_test::{trace_test_resumable, InFlightHook, SearchInFlight, TraceOn};
 use solvers::start_data::StartData;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -38,9 +38,20 @@ pub struct Args {
     /// Seed of the trace test's random line, slices and loops.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// With --trace and one file: save the test's state to this file after each loop of its
+    /// witness search (atomically), resume from it when it exists (same file, seed and
+    /// --trace-on), and remove it when the test ends. A kill then costs at most one loop.
+    #[arg(long, requires = "trace")]
+    state: Option<PathBuf>,
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
+    if args.state.is_some() && args.files.len() != 1 {
+        return Err(format!(
+            "--state saves the trace test of one start-data file, not {}",
+            args.files.len()
+        ));
+    }
     for file in &args.files {
         let data = StartData::load(file).map_err(|e| e.to_string())?;
         let clock = Instant::now();
@@ -91,7 +102,23 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         }),
         ..Default::default()
     };
-    let t = trace_test(
+    let from: Option<SearchInFlight> = match &args.state {
+        Some(state) => crate::counts::load_state(state)?,
+        None => None,
+    };
+    if let (Some(from), Some(state)) = (&from, &args.state) {
+        eprintln!(
+            "{}: resuming the trace test from {} ({} loops of the witness search)",
+            file.display(),
+            state.display(),
+            from.loops()
+        );
+    }
+    let on_loop = args.state.clone().map(|state| {
+        std::sync::Arc::new(move |s: &SearchInFlight| crate::counts::save_state(&state, s))
+            as InFlightHook
+    });
+    let t = trace_test_resumable(
         crate::generate::evaluator(&form),
         &data.start_parameters_c(),
         &data.solutions_c(),
@@ -100,8 +127,18 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
             .slice(&form)
             .map_err(|e| format!("{}: {e}", file.display()))?,
         &opts,
+        from,
+        on_loop,
     )
     .map_err(|e| format!("{}: {e}", file.display()))?;
+    if let Some(state) = &args.state {
+        std::fs::remove_file(state)
+            .or_else(|e| match e.kind() {
+                std::io::ErrorKind::NotFound => Ok(()),
+                _ => Err(e),
+            })
+            .map_err(|e| format!("cannot remove {}: {e}", state.display()))?;
+    }
     println!(
         "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e}, at the wide step \
          {:.3e} ({}; tolerance {:.0e} for both), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \

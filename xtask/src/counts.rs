@@ -304,7 +304,7 @@ struct SavedCertifyRef<'a> {
 
 /// Writes `value` to `path` atomically; a failure is reported, not fatal (the run goes on,
 /// and at worst resumes from an older state).
-fn save_state(path: &Path, value: &impl serde::Serialize) {
+pub(crate) fn save_state(path: &Path, value: &impl serde::Serialize) {
     let dir = path.parent().unwrap_or(Path::new("."));
     let written = std::fs::create_dir_all(dir)
         .map_err(|e| format!("cannot create {}: {e}", dir.display()))
@@ -325,7 +325,7 @@ fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState, spent:
 }
 
 /// A saved state, `None` when there is none.
-fn load_state<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T>, String> {
+pub(crate) fn load_state<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T>, String> {
     match std::fs::read_to_string(path) {
         Ok(text) => ron::from_str(&text).map(Some).map_err(|e| {
             format!(
