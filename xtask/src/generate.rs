@@ -8,7 +8,7 @@ use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{CheckpointHook, MonodromyOptions};
 use solver_gen::trace_test::{
     extend_formulation, resume_certified_formulation, resume_formulation, solve_formulation_with,
-    start_data, CertifiedSolutions, CertifyState, TraceOn,
+    start_data, CertifiedSolutions, CertifyStage, CertifyState, TraceOn,
 };
 use solvers::generated;
 use solvers::homotopy::System;
@@ -102,6 +102,17 @@ pub fn monodromy_start_data(
     trace: Option<&TraceOn>,
 ) -> Result<StartData, String> {
     let (result, report) = solve(form, opts, trace)?;
+    checked_start_data(form, dropped, opts.seed, result, report)
+}
+
+/// The start data of a monodromy result, refused when its trace test failed.
+fn checked_start_data(
+    form: &Formulation,
+    dropped: &[String],
+    seed: u64,
+    result: solver_gen::monodromy::MonodromyResult,
+    report: Option<solver_gen::trace_test::TraceReport>,
+) -> Result<StartData, String> {
     if let Some(report) = report.as_ref().filter(|t| !t.certifies()) {
         return Err(format!(
             "{} solutions not certified complete (trace residual {:e}); try another --seed",
@@ -115,13 +126,66 @@ pub fn monodromy_start_data(
     } else {
         result.based_at_larger_fibre()
     };
-    Ok(start_data(
-        form,
-        dropped,
-        opts.seed,
-        &result,
-        report.as_ref(),
-    ))
+    Ok(start_data(form, dropped, seed, &result, report.as_ref()))
+}
+
+/// The state of a certified `generate --trace` run in flight (`start-data/<name>.certify.ron`):
+/// the slice and the run's [`CertifyState`].
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SavedTrace {
+    on: TraceOn,
+    state: CertifyState,
+}
+
+/// The state of a certified run saved at `path` by [`trace_saver`], if any, checked to be of a
+/// run on `on` with `seed`.
+fn load_trace(path: &Path, on: &TraceOn, seed: u64) -> Result<Option<SavedTrace>, String> {
+    let Some(saved) = crate::counts::load_state::<SavedTrace>(path)? else {
+        return Ok(None);
+    };
+    if &saved.on != on || saved.state.monodromy.seed != seed {
+        return Err(format!(
+            "{} is a run with --trace-on {:?} and --seed {}, not {on:?} and {seed}: rerun with \
+             those, or remove the file",
+            path.display(),
+            saved.on,
+            saved.state.monodromy.seed
+        ));
+    }
+    eprintln!(
+        "resuming the certified run from {} ({} failed rounds, {} solutions)",
+        path.display(),
+        saved.state.rounds,
+        saved.state.monodromy.solutions.len()
+    );
+    Ok(Some(saved))
+}
+
+/// Finishes the certified run of `saved` exactly as it would have ended.
+fn resume_trace(
+    form: &Formulation,
+    dropped: &[String],
+    saved: &SavedTrace,
+    opts: &MonodromyOptions,
+) -> Result<StartData, String> {
+    let c = resume_certified(form, &saved.state, &saved.on, opts)?;
+    checked_start_data(form, dropped, opts.seed, c.monodromy, Some(c.trace))
+}
+
+/// A hook that saves a certified run's state to `path` after each loop (not its end: a run
+/// that ends is refused or written, and its state removed).
+fn trace_saver(path: &Path, on: &TraceOn) -> solver_gen::trace_test::CertifyCheckpointHook {
+    let (path, on) = (path.to_path_buf(), on.clone());
+    std::sync::Arc::new(move |state| {
+        if matches!(state.stage, CertifyStage::Failed(_)) {
+            return;
+        }
+        let saved = SavedTrace {
+            on: on.clone(),
+            state: state.clone(),
+        };
+        crate::counts::save_state(&path, &saved)
+    })
 }
 
 /// Loads the start data at `path` and checks that they belong to `form`'s relaxation (prior,
@@ -320,23 +384,41 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         let partial = root()
             .join("start-data")
             .join(format!("{name}.partial.ron"));
+        let traced = root()
+            .join("start-data")
+            .join(format!("{name}.certify.ron"));
         let opts = MonodromyOptions {
             seed: args.seed,
             checkpoint: Some(checkpointer(&form, &dropped, args.seed, &name, &partial)),
+            certify_checkpoint: args.trace.then(|| trace_saver(&traced, &args.trace_on)),
             ..Default::default()
         };
-        let mut data = if partial.exists() && !args.trace {
+        let saved = if args.trace {
+            load_trace(&traced, &args.trace_on, args.seed).map_err(|e| format!("{name}: {e}"))?
+        } else {
+            None
+        };
+        let outcome = if let Some(saved) = &saved {
+            resume_trace(&form, &dropped, saved, &opts)
+        } else if partial.exists() && !args.trace {
             resume_partial(&form, &dropped, &partial, &opts)
         } else {
             monodromy_start_data(&form, &dropped, &opts, args.trace.then_some(&args.trace_on))
+        };
+        if args.trace && outcome.is_err() && traced.exists() {
+            // The run ended, refused: a rerun (with another --seed) starts afresh.
+            std::fs::remove_file(&traced)
+                .map_err(|e| format!("cannot remove {}: {e}", traced.display()))?;
         }
-        .map_err(|e| format!("{name}: {e}"))?;
+        let mut data = outcome.map_err(|e| format!("{name}: {e}"))?;
         data.name = name.clone();
         let path = root().join("start-data").join(format!("{name}.ron"));
         save_start_data(&data, &path)?;
-        if partial.exists() {
-            std::fs::remove_file(&partial)
-                .map_err(|e| format!("cannot remove {}: {e}", partial.display()))?;
+        for done in [&partial, &traced] {
+            if done.exists() {
+                std::fs::remove_file(done)
+                    .map_err(|e| format!("cannot remove {}: {e}", done.display()))?;
+            }
         }
         println!(
             "{name}: {} solutions, trace residual {:e}, wrote {}",
