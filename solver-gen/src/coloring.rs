@@ -11,7 +11,7 @@
 //! point rescales the depths, an invertible change of coordinates.
 //!
 //! A relaxation is stored as the bitmask of its *dropped* equations (bit `e` = equation `e` in
-//! the index order of formulation.md §1); the [`Group`] acts on these masks.
+//! the index order of formulation.md §1); the `Group` acts on these masks.
 
 use crate::formulation::pair_index;
 use petgraph::graph::UnGraph;

@@ -4,7 +4,7 @@
 //! The square subsystems are the `C(E, n)` choices of `n` kept equations out of `E`; we walk
 //! their complements (the `E − n` dropped equations) in colex order with a visited bitset indexed
 //! by the colex rank. Each unvisited subset starts a new orbit: all `|G|` group elements
-//! ([`Group`]) are applied, the images marked visited; the orbit size is the number of distinct
+//! (`Group`) are applied, the images marked visited; the orbit size is the number of distinct
 //! images and the canonical representative the image whose sorted kept-index list is
 //! lexicographically smallest. This costs `#orbits × |G|` instead of `#subsystems × #classes`
 //! isomorphism tests. Minimality is invariant under the group, so one [`RankTest`] per orbit

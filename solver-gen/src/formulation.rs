@@ -370,7 +370,7 @@ impl Formulation {
     }
     /// The sign symmetries of the K parametrization ([`Prior::focal_sign_symmetries`]), as the
     /// unknowns each negates; none for ω. `K → K·diag(d₁, d₂, 1)` multiplies row `i` of `K⁻¹`
-    /// (SM eq. (17), [`omega_polys`]) by `dᵢ` and leaves ω and the depths fixed: `d₁` negates
+    /// (SM eq. (17), `omega_polys`) by `dᵢ` and leaves ω and the depths fixed: `d₁` negates
     /// `F` alone (row 1 is `F·(1, −S·G, S·G·v − u)`), `d₂` negates `G` and an unknown `S` (row 2
     /// is `G·(1, −v)`, and row 1 keeps `S·G`; a known skew ratio multiplies `F` only). With
     /// `g = f` one unknown is both, so only `d₁ = d₂` is a symmetry, negating it and `S`.

@@ -220,7 +220,7 @@ pub struct Slice {
     /// `Formulation::focal_sign_symmetries`).
     pub flips: Vec<Vec<usize>>,
     /// Unknowns added to `J`, one at a time and in this order, while `J` does not separate the
-    /// fibre ([`Slice::separating`]); a flip that negates an added unknown leaves the group.
+    /// fibre (`Slice::separating`); a flip that negates an added unknown leaves the group.
     pub reserve: Vec<usize>,
 }
 
