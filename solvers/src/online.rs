@@ -187,7 +187,7 @@ impl Default for SolveOptions {
     /// of the segment (`TrackerOptions::detour`, then `repair_detours`): measured on fguv0 at a
     /// random real target, 2273 distinct solutions of 2306 instead of 2259 with random bends,
     /// whose endpoints were mostly solutions other paths had reached (docs/homotopy.md
-    /// §Re-runs). An arc ([`Self::arc_height`]) has no detours; its re-runs take random bends.
+    /// §Re-runs). An arc (`Self::arc_height`) has no detours; its re-runs take random bends.
     fn default() -> Self {
         SolveOptions {
             parallel: true,

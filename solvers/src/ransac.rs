@@ -231,7 +231,7 @@ fn local_optimisation(
 
 /// Robust estimation of the cameras from `tracks` with `solver`: LO-RANSAC, then the final
 /// refinement on all inliers, re-selecting the inliers with the refined cameras until they no
-/// longer change (at most [`FINAL_ROUNDS`] rounds).
+/// longer change (at most `FINAL_ROUNDS` rounds).
 pub fn estimate(
     tracks: &[Track],
     solver: &dyn MinimalSolver,

@@ -23,7 +23,7 @@ use super::{System, C64};
 
 /// `‖x‖_∞` above which a path is at infinity (see the module documentation).
 pub const AT_INFINITY_NORM: f64 = 1e8;
-/// Scaled condition (see [`diagnose`]) above which an endpoint is singular: with unit roundoff
+/// Scaled condition (see `diagnose`) above which an endpoint is singular: with unit roundoff
 /// `1.1e-16` a condition of `1e10` leaves at most six correct relative digits, too few to tell a
 /// root from a near-collision.
 pub const SINGULAR_CONDITION: f64 = 1e10;

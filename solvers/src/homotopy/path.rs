@@ -78,7 +78,7 @@ impl ParameterPath {
 
     /// The straight segment taken through complex `t`: `p(t) = p₀ + τ(t)·(p₁ − p₀)` with
     /// `τ(t) = t + i·σ·H·t(1 − t)`, the arc of height `σ·H` ([`ParameterPath::arc`]), where
-    /// `σ = signum(side)` and `H` is [`DETOUR`] for `side = ±1` and [`WIDE_DETOUR`] for `±2`;
+    /// `σ = signum(side)` and `H` is [`DETOUR`] for `side = ±1` and `WIDE_DETOUR` for `±2`;
     /// `None` for an arc, a bent path or another `side`. Side `σ` passes every singularity of
     /// the complex `t`-line (a branch point where two paths meet, a pole where one diverges)
     /// within `H/4` of the real segment on that side, so one of the two sides keeps the

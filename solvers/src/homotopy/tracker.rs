@@ -136,7 +136,7 @@ pub enum Precision {
 }
 
 /// Tracker settings; [`Default`] gives the documented constants above and those of
-/// [`endgame`](super::endgame).
+/// `endgame`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackerOptions {
     pub predictor: Predictor,
@@ -558,7 +558,7 @@ fn attempt<S: System + ?Sized>(
 /// projective one last.
 ///
 /// With [`TrackerOptions::detour`], a path that all of these lose (a tracking failure) takes the
-/// wide detours last ([`track_wide`]).
+/// wide detours last (`track_wide`).
 pub fn track_with<S: System + ?Sized>(
     system: &S,
     ws: &mut Workspace,

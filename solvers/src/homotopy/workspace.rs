@@ -41,7 +41,7 @@ pub struct Workspace {
 
 impl Workspace {
     /// Buffers for `system` (sizes `nvars()` and `nparams()`), and the column order of its LU
-    /// factorisations from the Jacobian's non-zeros at a random point ([`Lu::sparsest_first`]).
+    /// factorisations from the Jacobian's non-zeros at a random point (`Lu::sparsest_first`).
     pub fn new<S: System + ?Sized>(system: &S) -> Self {
         let (n, m) = (system.nvars(), system.nparams());
         let z = C64::new(0.0, 0.0);

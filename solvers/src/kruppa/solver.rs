@@ -342,7 +342,7 @@ fn third_view(
 }
 
 /// The three cameras of the calibration `k` on `tracks` (at least eight, all inliers): the
-/// fundamental matrices by the eight-point algorithm ([`super::kruppa8`]), then [`cameras`].
+/// fundamental matrices by the eight-point algorithm ([`super::kruppa8`]), then `cameras`.
 /// `None` where the tracks or `k` are degenerate.
 pub fn cameras_of_calibration(k: &Matrix3<f64>, tracks: &[Track]) -> Option<Candidate> {
     let problem = super::kruppa8(tracks).ok()?.pop()?;

@@ -73,8 +73,8 @@ fn consistent(tracks: &[Track], f: &[Matrix3<f64>; 3], tau2: f64) -> Vec<usize> 
 /// The epipolar consensus: indices (ascending) of the largest set of tracks found whose
 /// Sampson errors under one triple of fundamental matrices are within `opts.threshold2()`.
 /// Each sample at least as good as the best is locally optimised (the matrices refitted on all
-/// its tracks, at most [`LO_STEPS`] times); sampling stops adaptively at `opts.confidence`,
-/// after [`MIN_SAMPLES`] at least. Deterministic for `opts.seed`. Empty with fewer than eight
+/// its tracks, at most `LO_STEPS` times); sampling stops adaptively at `opts.confidence`,
+/// after `MIN_SAMPLES` at least. Deterministic for `opts.seed`. Empty with fewer than eight
 /// tracks.
 pub fn epipolar_consensus(tracks: &[Track], opts: &RansacOptions) -> Vec<usize> {
     let n = tracks.len();
