@@ -415,7 +415,7 @@ pub fn run_monodromy(
 /// of length zero (`p₀ → p₀`): the start test (first Newton correction below
 /// [`START_TOL`](solvers::homotopy::START_TOL)), then the endgame's refinement to
 /// `FINAL_TOL` and its condition test at the monodromy nodes' threshold
-/// ([`SINGULAR_CONDITION_AT_NODES`](solvers::homotopy::SINGULAR_CONDITION_AT_NODES)), and
+/// ([`SINGULAR_CONDITION_AT_NODES`]), and
 /// the refined point must be the one it started from (within [`DUPLICATE_TOL`] by the
 /// monodromy's dedup distance, [`relative_distance`]). The refined points
 /// are stored. Any solution that fails makes it an error: a partial set would silently lose
