@@ -2,7 +2,9 @@
 //! against the generated modules, and of the generated modules' four-term and three-term series
 //! evaluations (the two passes of the Padé predictor), and of their values in f64 and in
 //! double-double (`evaluate_value_extended`, the corrector's residual after a stall): the
-//! minimum is robust to the load of a shared machine.
+//! minimum is robust to the load of a shared machine. Then the same five evaluations of the
+//! interpreted formulation alone, in both parametrizations, for fguv0 and for class 0 of the
+//! two-view rows the tables jobs certify (no generated module exists for them).
 //!
 //! `cargo run --release -p autocal-tests --example evaluator_timing`
 
@@ -84,6 +86,22 @@ fn value_times(sys: &dyn System, x: &[C64], p: &[C64]) -> (f64, f64) {
     (v, dd)
 }
 
+/// The five evaluations the tracker makes, interpreted, ns: evaluate, dp, series (four and
+/// three terms), double-double value.
+fn interpreted_times(form: &solver_gen::formulation::Formulation) -> [f64; 5] {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut r = |n: usize| {
+        (0..n)
+            .map(|_| C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)))
+            .collect::<Vec<_>>()
+    };
+    let (x, p, dp) = (r(form.nvars()), r(form.nparams()), r(form.nparams()));
+    let (e, d) = min_time(form, &x, &p, &dp);
+    let (s4, s3) = series_times(form, &x, &p, &dp);
+    let (_, dd) = value_times(form, &x, &p);
+    [e, d, s4, s3, dd]
+}
+
 fn main() {
     let gens: [(&str, &dyn System); 3] = [
         ("fguv0", &generated::fguv0::DepthEquations),
@@ -111,6 +129,32 @@ fn main() {
         println!(
             "{name}: generated value, f64 {v:.0} ns, double-double {vdd:.0} ns ({:.1}x)",
             vdd / v
+        );
+    }
+    use solver_gen::formulation::{Formulation, Parametrization};
+    let fguv0 = SolverSpec::practical("fguv0")
+        .unwrap()
+        .formulation()
+        .unwrap();
+    let mut forms = vec![("fguv0 M=3".to_string(), fguv0.clone())];
+    let k = Formulation::new(fguv0.prior(), 3, Parametrization::K, fguv0.kept().to_vec());
+    forms.push(("fguv0 M=3".to_string(), k.unwrap()));
+    for prior in ["ff00s", "11uv0", "110vs"] {
+        let prior: solver_gen::prior::Prior = prior.parse().unwrap();
+        let classes = solver_gen::enumeration::enumerate(prior, 2)
+            .unwrap()
+            .classes;
+        for param in [Parametrization::Omega, Parametrization::K] {
+            let kept = classes[0].representative_kept.clone();
+            let form = Formulation::new(prior, 2, param, kept).unwrap();
+            forms.push((format!("{prior} M=2 class 0"), form));
+        }
+    }
+    for (name, form) in forms {
+        let [e, d, s4, s3, dd] = interpreted_times(&form);
+        println!(
+            "interpreted {name} {}: evaluate {e:.0} ns, dp {d:.0} ns, series four terms {s4:.0} ns, three terms {s3:.0} ns, double-double value {dd:.0} ns",
+            form.parametrization()
         );
     }
 }
