@@ -65,6 +65,9 @@ pub struct Progress {
     pub failed: usize,
     /// Loops available (edges − 1).
     pub loops: usize,
+    /// Whether the search is a trace test's witness search: its counts are then witnesses
+    /// (points of the test's curve on a slice), not solutions.
+    pub witnesses: bool,
 }
 
 /// Receives a [`Progress`] after each batch of paths.
@@ -784,6 +787,7 @@ impl<'a, S: System + ?Sized> Monodromy<'a, S> {
                     paths: self.paths,
                     failed: self.failed,
                     loops: self.loops(),
+                    witnesses: false,
                 });
             }
             if let Some(hook) = self

@@ -989,9 +989,18 @@ fn witness_trace<S: System + ?Sized>(
             }
         }) as crate::monodromy::LoopCheckpointHook
     });
+    let progress = opts.progress.clone().map(|hook| {
+        Arc::new(move |p: &crate::monodromy::Progress| {
+            hook(&crate::monodromy::Progress {
+                witnesses: true,
+                ..*p
+            })
+        }) as crate::monodromy::ProgressHook
+    });
     let slice_opts = MonodromyOptions {
         seed: opts.seed ^ 0x0051_1ce5,
         node_sampler: None,
+        progress,
         checkpoint: None,
         loop_checkpoint,
         max_edges: opts.max_edges.max(SLICE_MAX_EDGES),
@@ -2216,6 +2225,30 @@ mod tests {
             None,
         );
         assert!(other.is_err());
+    }
+
+    /// The progress of a trace test's witness search says that it counts witnesses, that of
+    /// the monodromy before it that it counts solutions.
+    #[test]
+    fn a_witness_search_reports_witnesses_not_solutions() {
+        let (x0, p) = toy_start();
+        let heard = Arc::new(Mutex::new(Vec::new()));
+        let sink = heard.clone();
+        let opts = MonodromyOptions {
+            stagnation_loops: 4,
+            progress: Some(Arc::new(move |q: &crate::monodromy::Progress| {
+                sink.lock().unwrap().push(q.witnesses)
+            })),
+            ..Default::default()
+        };
+        let mut m = Monodromy::new(&Toy, &p, &x0, &opts).unwrap();
+        m.run().unwrap();
+        let solutions = heard.lock().unwrap().len();
+        assert!(solutions > 0);
+        trace_test(&Toy, &p, &m.result().solutions, &Slice::all(2), &opts).unwrap();
+        let heard = heard.lock().unwrap();
+        assert!(heard.len() > solutions);
+        assert!(heard[..solutions].iter().all(|w| !w) && heard[solutions..].iter().all(|&w| w));
     }
 
     /// The toy's tests make one pencil check each, so the test above never draws from a

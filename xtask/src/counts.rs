@@ -413,8 +413,13 @@ fn progress_hook(job: &Job, bar: &ProgressBar) -> ProgressHook {
             }
             *last = now;
         }
+        let found = if p.witnesses {
+            "trace test: witnesses"
+        } else {
+            "solutions"
+        };
         let line = format!(
-            "{label}: {} solutions at the base, {} at the node, {} paths ({} failed), {} loops, \
+            "{label}: {} {found} at the base, {} at the node, {} paths ({} failed), {} loops, \
              {now:.0} s",
             p.at_base, p.at_node, p.paths, p.failed, p.loops
         );
