@@ -86,16 +86,21 @@ fn value_times(sys: &dyn System, x: &[C64], p: &[C64]) -> (f64, f64) {
     (v, dd)
 }
 
-/// The five evaluations the tracker makes, interpreted, ns: evaluate, dp, series (four and
-/// three terms), double-double value.
-fn interpreted_times(form: &solver_gen::formulation::Formulation) -> [f64; 5] {
+/// A random complex point `x`, parameters `p` and direction `dp` of `form` (seed 1).
+fn random_point(form: &solver_gen::formulation::Formulation) -> (Vec<C64>, Vec<C64>, Vec<C64>) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let mut r = |n: usize| {
         (0..n)
             .map(|_| C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)))
             .collect::<Vec<_>>()
     };
-    let (x, p, dp) = (r(form.nvars()), r(form.nparams()), r(form.nparams()));
+    (r(form.nvars()), r(form.nparams()), r(form.nparams()))
+}
+
+/// The five evaluations the tracker makes, interpreted, ns: evaluate, dp, series (four and
+/// three terms), double-double value.
+fn interpreted_times(form: &solver_gen::formulation::Formulation) -> [f64; 5] {
+    let (x, p, dp) = random_point(form);
     let (e, d) = min_time(form, &x, &p, &dp);
     let (s4, s3) = series_times(form, &x, &p, &dp);
     let (_, dd) = value_times(form, &x, &p);
@@ -110,13 +115,7 @@ fn main() {
     ];
     for (name, g) in gens {
         let form = SolverSpec::practical(name).unwrap().formulation().unwrap();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let mut r = |n: usize| {
-            (0..n)
-                .map(|_| C64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)))
-                .collect::<Vec<_>>()
-        };
-        let (x, p, dp) = (r(form.nvars()), r(form.nparams()), r(form.nparams()));
+        let (x, p, dp) = random_point(&form);
         let (ge, gd) = min_time(&form, &x, &p, &dp);
         let (se, sd) = min_time(g, &x, &p, &dp);
         println!("{name}: evaluate generic {ge:.0} ns, generated {se:.0} ns ({:.1}x); dp generic {gd:.0} ns, generated {sd:.0} ns ({:.1}x)", ge / se, gd / sd);
