@@ -212,10 +212,10 @@ fn flip_names(flips: usize) -> String {
         .join(", ")
 }
 
-/// The saved state of a certified class to go on from, checked against this run's slice and
-/// seed: the run in flight ([`certify_path`]), else the end of an uncertified run
-/// ([`continue_path`]) when `certify` allows more rounds than it ran (with no more, the class
-/// starts afresh, and says so).
+/// The saved state of a certified class to go on from: the run in flight ([`certify_path`]),
+/// which must be of this run's slice and seed, else the end of an uncertified run
+/// ([`continue_path`]) of the same slice and seed when `certify` allows more rounds than it
+/// ran (otherwise the class starts afresh, and says so).
 fn saved_certified(
     hooks: &Hooks,
     certify: &Certify,
@@ -226,17 +226,23 @@ fn saved_certified(
     if saved.is_none() {
         path = &hooks.continued;
         saved = load_state::<SavedCertify>(path)?.filter(|s| {
-            let more = certify.rounds > s.state.rounds;
-            if !more {
+            // A finished run's end: another slice or seed is a new run, not an error.
+            let (same, more) = (
+                s.on == certify.on && s.state.monodromy.seed == seed,
+                certify.rounds > s.state.rounds,
+            );
+            if !(same && more) {
                 eprintln!(
-                    "{}: the class ran {} rounds; starting afresh (--certify-rounds above {} \
-                     continues it)",
+                    "{}: the class ran {} rounds on {:?} with seed {}; starting afresh (the same \
+                     slice and seed with --certify-rounds above {} continue it)",
                     path.display(),
                     s.state.rounds,
+                    s.on,
+                    s.state.monodromy.seed,
                     s.state.rounds
                 );
             }
-            more
+            same && more
         });
     }
     let Some(saved) = saved else {
