@@ -553,7 +553,7 @@ fn complex(x: &[[f64; 2]]) -> Vec<C64> {
 /// has been tracked along every edge, so [`Monodromy::from_state`] rebuilds the same graph
 /// (edges are drawn from the seed in order) and continues with the next loop, as if it had
 /// never stopped. Complex numbers are `[re, im]`.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GraphState {
     pub seed: u64,
     /// The base `A` and the node `B`, and their solutions in order of discovery.

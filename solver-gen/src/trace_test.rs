@@ -954,37 +954,27 @@ fn witness_trace<S: System + ?Sized>(
         }
         Ok(moved.x)
     };
-    let search_of = |state: GraphState| WitnessSearch {
+    // The search on this curve, at a state of its graph.
+    let this_curve = WitnessSearch {
         p0: p0.to_vec(),
         v: v.clone(),
         q: q.clone(),
         coordinates: coords.to_vec(),
         symmetries: h.clone(),
+        state: GraphState::default(),
+    };
+    let search_at = move |state: GraphState| WitnessSearch {
         state,
+        ..this_curve.clone()
     };
     // The counters of the loop in flight, read by the witness search's loop checkpoint.
     let live: Arc<Mutex<Option<TestCounters>>> = Arc::new(Mutex::new(None));
     let loop_checkpoint = on_loop.map(|hook| {
-        let live = live.clone();
-        let curve = (
-            p0.to_vec(),
-            v.clone(),
-            q.clone(),
-            coords.to_vec(),
-            h.clone(),
-        );
+        let (live, search_at) = (live.clone(), search_at.clone());
         Arc::new(move |state: &GraphState| {
             let counters = live.lock().unwrap_or_else(|e| e.into_inner()).clone();
-            let (p0, v, q, coordinates, symmetries) = curve.clone();
             if let Some(counters) = counters {
-                let search = WitnessSearch {
-                    p0,
-                    v,
-                    q,
-                    coordinates,
-                    symmetries,
-                    state: state.clone(),
-                };
+                let search = search_at(state.clone());
                 hook(&SearchInFlight { search, counters });
             }
         }) as crate::monodromy::LoopCheckpointHook
@@ -1110,7 +1100,7 @@ fn witness_trace<S: System + ?Sized>(
             {
                 let paths = paths + searched.paths_tracked - earlier_paths;
                 let r = report(residuals, e, paths, lost, checks, stagnation, jumps);
-                return Ok((r, Some(search_of(wl.state()))));
+                return Ok((r, Some(search_at(wl.state()))));
             }
         }
         unreachable!("the last level returns")

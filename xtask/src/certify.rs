@@ -103,7 +103,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         ..Default::default()
     };
     let from: Option<SearchInFlight> = match &args.state {
-        Some(state) => crate::counts::load_state(state)?,
+        Some(state) => crate::saved::load(state)?,
         None => None,
     };
     if let (Some(from), Some(state)) = (&from, &args.state) {
@@ -115,8 +115,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         );
     }
     let on_loop = args.state.clone().map(|state| {
-        std::sync::Arc::new(move |s: &SearchInFlight| crate::counts::save_state(&state, s))
-            as InFlightHook
+        std::sync::Arc::new(move |s: &SearchInFlight| crate::saved::save(&state, s)) as InFlightHook
     });
     let t = trace_test_resumable(
         crate::generate::evaluator(&form),
@@ -132,12 +131,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
     )
     .map_err(|e| format!("{}: {e}", file.display()))?;
     if let Some(state) = &args.state {
-        std::fs::remove_file(state)
-            .or_else(|e| match e.kind() {
-                std::io::ErrorKind::NotFound => Ok(()),
-                _ => Err(e),
-            })
-            .map_err(|e| format!("cannot remove {}: {e}", state.display()))?;
+        crate::saved::remove(state)?;
     }
     println!(
         "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e}, at the wide step \

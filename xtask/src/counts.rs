@@ -2,6 +2,7 @@
 //! class, sharded and resumable (solver_gen::counts), and the merged Tables 1, 4 and 5.
 
 use crate::generate;
+use crate::saved::{self, SavedCertify};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use solver_gen::certify::certify_fibre;
 use solver_gen::counts::{self, Clock, Job, Outcome, Row, Shard, Spent};
@@ -11,9 +12,7 @@ use solver_gen::monodromy::{
     GraphState, LoopCheckpointHook, MonodromyOptions, MonodromyResult, Progress, ProgressHook,
 };
 use solver_gen::prior::Prior;
-use solver_gen::trace_test::{
-    start_data_at, CertifyCheckpointHook, CertifyStage, CertifyState, TraceOn, CERTIFY_ROUNDS,
-};
+use solver_gen::trace_test::{start_data_at, TraceOn, CERTIFY_ROUNDS};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -221,44 +220,26 @@ fn saved_certified(
     certify: &Certify,
     seed: u64,
 ) -> Result<Option<SavedCertify>, String> {
-    let mut path = &hooks.certify;
-    let mut saved = load_state::<SavedCertify>(path)?;
-    if saved.is_none() {
-        path = &hooks.continued;
-        saved = load_state::<SavedCertify>(path)?.filter(|s| {
-            // A finished run's end: another slice or seed is a new run, not an error.
-            let (same, more) = (
-                s.on == certify.on && s.state.monodromy.seed == seed,
-                certify.rounds > s.state.rounds,
+    if let Some(saved) = SavedCertify::load_for(&hooks.certify, &certify.on, seed)? {
+        return Ok(Some(saved));
+    }
+    let path = &hooks.continued;
+    Ok(saved::load::<SavedCertify>(path)?.filter(|s| {
+        // A finished run's end: another slice or seed is a new run, not an error.
+        let more = s.is_of(&certify.on, seed) && certify.rounds > s.state.rounds;
+        if !more {
+            eprintln!(
+                "{}: the class ran {} rounds on {:?} with seed {}; starting afresh (the same \
+                 slice and seed with --certify-rounds above {} continue it)",
+                path.display(),
+                s.state.rounds,
+                s.on,
+                s.state.monodromy.seed,
+                s.state.rounds
             );
-            if !(same && more) {
-                eprintln!(
-                    "{}: the class ran {} rounds on {:?} with seed {}; starting afresh (the same \
-                     slice and seed with --certify-rounds above {} continue it)",
-                    path.display(),
-                    s.state.rounds,
-                    s.on,
-                    s.state.monodromy.seed,
-                    s.state.rounds
-                );
-            }
-            same && more
-        });
-    }
-    let Some(saved) = saved else {
-        return Ok(None);
-    };
-    let on = &certify.on;
-    if &saved.on != on || saved.state.monodromy.seed != seed {
-        return Err(format!(
-            "{} is the state of a certified run with --trace-on {:?} and seed {}, this one has \
-             {on:?} and seed {seed}: rerun with those, or remove the file to start afresh",
-            path.display(),
-            saved.on,
-            saved.state.monodromy.seed
-        ));
-    }
-    Ok(Some(saved))
+        }
+        more
+    }))
 }
 
 /// Totals of a finished first graph, kept while the second one runs.
@@ -290,90 +271,17 @@ struct SavedGraphRef<'a> {
     spent: Spent,
 }
 
-/// The file of [`certify_path`]: a certified run's state ([`CertifyState`], resumed by
-/// `resume_certified` as if it had not stopped), the unknowns its trace tests slice, and the
-/// time spent on the class up to the save.
-#[derive(Debug, serde::Serialize, serde::Deserialize)]
-struct SavedCertify {
-    on: TraceOn,
-    state: CertifyState,
-    spent: Spent,
-}
-
-/// [`SavedCertify`] by reference, so that saving does not copy the state.
-#[derive(serde::Serialize)]
-struct SavedCertifyRef<'a> {
-    on: &'a TraceOn,
-    state: &'a CertifyState,
-    spent: Spent,
-}
-
-/// Writes `value` to `path` atomically; a failure is reported, not fatal (the run goes on,
-/// and at worst resumes from an older state).
-pub(crate) fn save_state(path: &Path, value: &impl serde::Serialize) {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let written = std::fs::create_dir_all(dir)
-        .map_err(|e| format!("cannot create {}: {e}", dir.display()))
-        .and_then(|()| ron::to_string(value).map_err(|e| e.to_string()))
-        .and_then(|text| solvers::atomic::write(path, &text).map_err(|e| e.to_string()));
-    if let Err(e) = written {
-        eprintln!("loop state not saved: {e}");
-    }
-}
-
 fn save_graph(path: &Path, first: Option<FirstGraph>, state: &GraphState, spent: Spent) {
     let saved = SavedGraphRef {
         first,
         state,
         spent,
     };
-    save_state(path, &saved);
-}
-
-/// A saved state, `None` when there is none.
-pub(crate) fn load_state<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T>, String> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => ron::from_str(&text).map(Some).map_err(|e| {
-            format!(
-                "{}: {e}; remove it to run the class without it",
-                path.display()
-            )
-        }),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(format!("{}: {e}", path.display())),
-    }
+    saved::save(path, &saved);
 }
 
 fn load_graph(path: &Path) -> Result<Option<SavedGraph>, String> {
-    load_state(path)
-}
-
-/// A hook that saves a certified run's state after each loop to `hooks.certify`, and its
-/// last state after failed rounds to `hooks.continued`, with the time spent on the class:
-/// `earlier` by the processes before this one, and this one's since `clock`.
-fn certify_saver(
-    hooks: &Hooks,
-    on: &TraceOn,
-    earlier: Spent,
-    clock: Clock,
-) -> CertifyCheckpointHook {
-    let (in_flight, failed) = (hooks.certify.clone(), hooks.continued.clone());
-    let on = on.clone();
-    Arc::new(move |state| {
-        let spent = earlier.plus_since(&clock);
-        let path = match state.stage {
-            CertifyStage::Failed(_) => &failed,
-            _ => &in_flight,
-        };
-        save_state(
-            path,
-            &SavedCertifyRef {
-                on: &on,
-                state,
-                spent,
-            },
-        )
-    })
+    saved::load(path)
 }
 
 /// A hook that saves the state after each loop to `path`, with the time spent on the class:
@@ -497,7 +405,9 @@ fn solve(
         loop_checkpoint: trace
             .is_none()
             .then(|| graph_saver(&hooks.graph, None, earlier, clock)),
-        certify_checkpoint: trace.map(|on| certify_saver(&hooks, on, earlier, clock)),
+        certify_checkpoint: trace.map(|on| {
+            saved::certify_saver(&hooks.certify, Some(&hooks.continued), on, earlier, clock)
+        }),
         ..Default::default()
     };
     let second = |first: FirstGraph| MonodromyOptions {

@@ -2,13 +2,14 @@
 //! start data `start-data/<name>.ron` of a relaxation (docs/codegen.md). Orchestration only:
 //! the code comes from `solver_gen::codegen`, the start data from monodromy + trace test.
 
+use crate::saved::{self, SavedCertify};
 use clap::Args;
 use solver_gen::codegen::{self, SolverSpec};
 use solver_gen::formulation::{Formulation, Parametrization};
 use solver_gen::monodromy::{CheckpointHook, MonodromyOptions};
 use solver_gen::trace_test::{
     extend_formulation, resume_certified_formulation, resume_formulation, solve_formulation_with,
-    start_data, CertifiedSolutions, CertifyStage, CertifyState, TraceOn,
+    start_data, CertifiedSolutions, CertifyState, TraceOn,
 };
 use solvers::generated;
 use solvers::homotopy::System;
@@ -129,63 +130,15 @@ fn checked_start_data(
     Ok(start_data(form, dropped, seed, &result, report.as_ref()))
 }
 
-/// The state of a certified `generate --trace` run in flight (`start-data/<name>.certify.ron`):
-/// the slice and the run's [`CertifyState`].
-#[derive(serde::Serialize, serde::Deserialize)]
-struct SavedTrace {
-    on: TraceOn,
-    state: CertifyState,
-}
-
-/// The state of a certified run saved at `path` by [`trace_saver`], if any, checked to be of a
-/// run on `on` with `seed`.
-fn load_trace(path: &Path, on: &TraceOn, seed: u64) -> Result<Option<SavedTrace>, String> {
-    let Some(saved) = crate::counts::load_state::<SavedTrace>(path)? else {
-        return Ok(None);
-    };
-    if &saved.on != on || saved.state.monodromy.seed != seed {
-        return Err(format!(
-            "{} is a run with --trace-on {:?} and --seed {}, not {on:?} and {seed}: rerun with \
-             those, or remove the file",
-            path.display(),
-            saved.on,
-            saved.state.monodromy.seed
-        ));
-    }
-    eprintln!(
-        "resuming the certified run from {} ({} failed rounds, {} solutions)",
-        path.display(),
-        saved.state.rounds,
-        saved.state.monodromy.solutions.len()
-    );
-    Ok(Some(saved))
-}
-
 /// Finishes the certified run of `saved` exactly as it would have ended.
 fn resume_trace(
     form: &Formulation,
     dropped: &[String],
-    saved: &SavedTrace,
+    saved: &SavedCertify,
     opts: &MonodromyOptions,
 ) -> Result<StartData, String> {
     let c = resume_certified(form, &saved.state, &saved.on, opts)?;
     checked_start_data(form, dropped, opts.seed, c.monodromy, Some(c.trace))
-}
-
-/// A hook that saves a certified run's state to `path` after each loop (not its end: a run
-/// that ends is refused or written, and its state removed).
-fn trace_saver(path: &Path, on: &TraceOn) -> solver_gen::trace_test::CertifyCheckpointHook {
-    let (path, on) = (path.to_path_buf(), on.clone());
-    std::sync::Arc::new(move |state| {
-        if matches!(state.stage, CertifyStage::Failed(_)) {
-            return;
-        }
-        let saved = SavedTrace {
-            on: on.clone(),
-            state: state.clone(),
-        };
-        crate::counts::save_state(&path, &saved)
-    })
 }
 
 /// Loads the start data at `path` and checks that they belong to `form`'s relaxation (prior,
@@ -390,14 +343,27 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         let opts = MonodromyOptions {
             seed: args.seed,
             checkpoint: Some(checkpointer(&form, &dropped, args.seed, &name, &partial)),
-            certify_checkpoint: args.trace.then(|| trace_saver(&traced, &args.trace_on)),
+            // A run that ends is written or refused, and its state removed: no `Failed` state.
+            certify_checkpoint: args.trace.then(|| {
+                let clock = solver_gen::counts::Clock::start();
+                saved::certify_saver(&traced, None, &args.trace_on, Default::default(), clock)
+            }),
             ..Default::default()
         };
         let saved = if args.trace {
-            load_trace(&traced, &args.trace_on, args.seed).map_err(|e| format!("{name}: {e}"))?
+            SavedCertify::load_for(&traced, &args.trace_on, args.seed)
+                .map_err(|e| format!("{name}: {e}"))?
         } else {
             None
         };
+        if let Some(s) = &saved {
+            eprintln!(
+                "{name}: resuming the certified run from {} ({} failed rounds, {} solutions)",
+                traced.display(),
+                s.state.rounds,
+                s.state.monodromy.solutions.len()
+            );
+        }
         let outcome = if let Some(saved) = &saved {
             resume_trace(&form, &dropped, saved, &opts)
         } else if partial.exists() && !args.trace {
@@ -405,21 +371,16 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         } else {
             monodromy_start_data(&form, &dropped, &opts, args.trace.then_some(&args.trace_on))
         };
-        if args.trace && outcome.is_err() && traced.exists() {
+        if args.trace && outcome.is_err() {
             // The run ended, refused: a rerun (with another --seed) starts afresh.
-            std::fs::remove_file(&traced)
-                .map_err(|e| format!("cannot remove {}: {e}", traced.display()))?;
+            saved::remove(&traced)?;
         }
         let mut data = outcome.map_err(|e| format!("{name}: {e}"))?;
         data.name = name.clone();
         let path = root().join("start-data").join(format!("{name}.ron"));
         save_start_data(&data, &path)?;
-        for done in [&partial, &traced] {
-            if done.exists() {
-                std::fs::remove_file(done)
-                    .map_err(|e| format!("cannot remove {}: {e}", done.display()))?;
-            }
-        }
+        saved::remove(&partial)?;
+        saved::remove(&traced)?;
         println!(
             "{name}: {} solutions, trace residual {:e}, wrote {}",
             data.solution_count,

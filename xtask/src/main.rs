@@ -9,6 +9,7 @@ mod generate;
 mod instances;
 mod kruppa;
 mod monodromy;
+mod saved;
 mod select;
 mod tables;
 
