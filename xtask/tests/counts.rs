@@ -128,6 +128,17 @@ fn kill_once_saved(dir: &Path, args: &[&str], saved: fn(&Path) -> Vec<PathBuf>) 
     assert_eq!(files(dir), 0, "the class finished before the kill");
 }
 
+/// Runs `counts(dir, args)` with another base seed, which must fail with `message` in its
+/// log: a saved state is not taken over by another run.
+fn refused_with_another_seed(dir: &Path, args: &[&str], message: &str) {
+    let other = counts(dir, &[args, &["--seed", "7"]].concat())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&other.stderr);
+    assert!(!other.status.success() && log.contains(message), "{log}");
+}
+
 /// Reruns `counts(dir, args)` to its end; its log (stderr).
 fn rerun(dir: &Path, args: &[&str]) -> String {
     let out = counts(dir, args).stderr(Stdio::piped()).output().unwrap();
@@ -152,15 +163,7 @@ fn a_class_killed_in_flight_resumes_from_its_checkpoint() {
     kill_once_saved(&killed, &m3, partials);
 
     // Another base seed may not take over the checkpoint: a clear error, nothing lost.
-    let other = counts(&killed, &["--views", "3", "--seed", "7"])
-        .stderr(Stdio::piped())
-        .output()
-        .unwrap();
-    let log = String::from_utf8_lossy(&other.stderr);
-    assert!(
-        !other.status.success() && log.contains("checkpoint of seed"),
-        "{log}"
-    );
+    refused_with_another_seed(&killed, &m3, "checkpoint of seed");
     assert_eq!(partials(&killed).len(), 1);
 
     let log = rerun(&killed, &m3);
@@ -266,15 +269,7 @@ fn a_certified_class_killed_in_its_trace_test_continues_exactly_where_it_stopped
     assert_eq!(expected.1[0], serde_json::Value::Bool(true), "{expected:?}");
 
     kill_once_saved(&killed, &m2, tested_states);
-    let other = counts(&killed, &["--views", "2", "--trace", "--seed", "7"])
-        .stderr(Stdio::piped())
-        .output()
-        .unwrap();
-    let log = String::from_utf8_lossy(&other.stderr);
-    assert!(
-        !other.status.success() && log.contains("is the state of a certified run"),
-        "{log}"
-    );
+    refused_with_another_seed(&killed, &m2, "is the state of a certified run");
 
     let log = rerun(&killed, &m2);
     assert!(log.contains("resuming the certified run"), "{log}");
