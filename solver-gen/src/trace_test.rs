@@ -23,7 +23,11 @@
 //! show it is affine-linear, for `C` and for each of its irreducible components, while the sum
 //! over a proper subset of a component's points is not (the monodromy of `C ∩ Q_t` is
 //! transitive on each component). At `t = 0`, `C ∩ Q_0 = (W₀ × {0}) ∪ W_ℓ` with
-//! `W_ℓ = C ∩ {ℓ = 0}`, computed here by a second monodromy on the affine slices of `C`.
+//! `W_ℓ = C ∩ {ℓ = 0}`, computed here by a second monodromy, on the witness problems
+//! `[F(x; p + λv); ℓ(x)]` with the line `(p, v)` free as well as the slice (session 36; on the
+//! slices of the fixed curve alone the search stalled a few witnesses short for hundreds of
+//! loops, docs/homotopy.md §A witness search that moves the line). Only `W_ℓ`'s points matter,
+//! not how they were found: a linear trace certifies any set.
 //!
 //! **Test.** Track `S = (W₀ × {0}) ∪ W_ℓ` to `t = τ` and `t = −τ` and form the relative second
 //! difference of the trace `s(t) = Σ (x, λ)`:
@@ -422,56 +426,14 @@ impl<S: System + ?Sized> Curve<'_, S> {
         self.sys.nvars()
     }
 
-    /// The wrapped system's parameters `p₀ + λ·v` at the curve point `λ`.
-    fn parameters(&self, lambda: C64, p: &mut [C64]) {
-        for ((pi, &a), &d) in p.iter_mut().zip(&self.p0).zip(&self.v) {
-            *pi = a + d * lambda;
-        }
-    }
-
     /// Rows `0..n` of the value and of the `(n+1)`-column Jacobian: `[∂F/∂x | ∂F/∂p·v]`.
     fn rows(&self, z: &[C64], f: &mut [C64], jac: Option<&mut [C64]>) {
-        let (n, m) = (self.n(), self.p0.len());
-        let (x, lambda) = (&z[..n], z[n]);
-        SCRATCH.with(|s| {
-            let mut s = s.borrow_mut();
-            if s.len() < m + n * n + n {
-                s.resize(m + n * n + n, Z);
-            }
-            let (p, rest) = s.split_at_mut(m);
-            let (jx, rest) = rest.split_at_mut(n * n);
-            let dpv = &mut rest[..n];
-            self.parameters(lambda, p);
-            match jac {
-                Some(jac) => {
-                    self.sys.evaluate(x, p, &mut f[..n], jx);
-                    self.sys.evaluate_dp(x, p, &self.v, dpv);
-                    for r in 0..n {
-                        jac[r * (n + 1)..r * (n + 1) + n].copy_from_slice(&jx[r * n..(r + 1) * n]);
-                        jac[r * (n + 1) + n] = dpv[r];
-                    }
-                }
-                None => self.sys.evaluate_value(x, p, &mut f[..n]),
-            }
-        });
+        line_rows(self.sys, &self.p0, &self.v, z, f, jac)
     }
 
-    /// Rows `0..n` of the value in double-double through the wrapped system's extended
-    /// evaluation (`false` if it has none), at the parameters `p₀ + λv` rounded to f64:
-    /// exact at `λ = 0` (the pencil's starts `W₀ × {0}`), elsewhere the residual of a curve
-    /// point at parameters within an ulp of `p₀ + λv`.
+    /// Rows `0..n` of the value in double-double ([`line_rows_extended`] on this curve's line).
     fn rows_extended(&self, z: &[C64], f: &mut [C64]) -> bool {
-        let (n, m) = (self.n(), self.p0.len());
-        let (x, lambda) = (&z[..n], z[n]);
-        SCRATCH.with(|s| {
-            let mut s = s.borrow_mut();
-            if s.len() < m {
-                s.resize(m, Z);
-            }
-            let p = &mut s[..m];
-            self.parameters(lambda, p);
-            self.sys.evaluate_value_extended(x, p, &mut f[..n])
-        })
+        line_rows_extended(self.sys, &self.p0, &self.v, z, f)
     }
 
     /// Rows `0..n` on power series: `F(x(s); p₀ + λ(s)·v)` through the wrapped system's
@@ -483,28 +445,16 @@ impl<S: System + ?Sized> Curve<'_, S> {
         f: &mut [Series<L>],
         evaluate: impl FnOnce(&S, &[Series<L>], &[Series<L>], &mut [Series<L>]) -> bool,
     ) -> bool {
-        let (n, m) = (self.n(), self.p0.len());
-        scratch.with(|s| {
-            let mut p = s.borrow_mut();
-            if p.len() < m {
-                p.resize(m, Series::default());
-            }
-            for ((pi, &a), &d) in p.iter_mut().zip(&self.p0).zip(&self.v) {
-                *pi = Series::constant(a) + scaled(z[n], d);
-            }
-            evaluate(self.sys, &z[..n], &p[..m], &mut f[..n])
-        })
+        let lambda = z[self.n()];
+        let line = |i: usize| Series::constant(self.p0[i]) + scaled(lambda, self.v[i]);
+        line_series_rows(self.sys, self.p0.len(), line, scratch, z, f, evaluate)
     }
 
     /// The wrapped system's groups of unknowns and `λ` as a group of its own: the projective
     /// re-runs of the wrapping systems ([`System::projective_groups`]) homogenise `x` as the
     /// wrapped system does and `λ` apart.
     fn projective_groups(&self) -> Vec<Vec<usize>> {
-        let mut groups = self.sys.projective_groups();
-        if !groups.is_empty() {
-            groups.push(vec![self.n()]);
-        }
-        groups
+        line_groups(self.sys)
     }
 
     /// The first `n` rows of a parameter derivative of a wrapped system: the wrapped systems'
@@ -512,6 +462,105 @@ impl<S: System + ?Sized> Curve<'_, S> {
     fn zero_rows(&self, out: &mut [C64]) {
         out[..self.n()].fill(Z);
     }
+}
+
+/// The wrapped system's parameters `p + λ·v` at the curve point `λ`.
+fn line_point(p0: &[C64], v: &[C64], lambda: C64, p: &mut [C64]) {
+    for ((pi, &a), &d) in p.iter_mut().zip(p0).zip(v) {
+        *pi = a + d * lambda;
+    }
+}
+
+/// Rows `0..n` of the value and of the `(n+1)`-column Jacobian `[∂F/∂x | ∂F/∂p·v]` of
+/// `F(x; p₀ + λ·v)` at `z = (x, λ)`.
+fn line_rows<S: System + ?Sized>(
+    sys: &S,
+    p0: &[C64],
+    v: &[C64],
+    z: &[C64],
+    f: &mut [C64],
+    jac: Option<&mut [C64]>,
+) {
+    let (n, m) = (sys.nvars(), p0.len());
+    let (x, lambda) = (&z[..n], z[n]);
+    SCRATCH.with(|s| {
+        let mut s = s.borrow_mut();
+        if s.len() < m + n * n + n {
+            s.resize(m + n * n + n, Z);
+        }
+        let (p, rest) = s.split_at_mut(m);
+        let (jx, rest) = rest.split_at_mut(n * n);
+        let dpv = &mut rest[..n];
+        line_point(p0, v, lambda, p);
+        match jac {
+            Some(jac) => {
+                sys.evaluate(x, p, &mut f[..n], jx);
+                sys.evaluate_dp(x, p, v, dpv);
+                for r in 0..n {
+                    jac[r * (n + 1)..r * (n + 1) + n].copy_from_slice(&jx[r * n..(r + 1) * n]);
+                    jac[r * (n + 1) + n] = dpv[r];
+                }
+            }
+            None => sys.evaluate_value(x, p, &mut f[..n]),
+        }
+    });
+}
+
+/// Rows `0..n` of the value of `F(x; p₀ + λ·v)` in double-double through the wrapped
+/// system's extended evaluation (`false` if it has none), at the parameters `p₀ + λv` rounded
+/// to f64: exact at `λ = 0` (the pencil's starts `W₀ × {0}`), elsewhere the residual of a
+/// curve point at parameters within an ulp of `p₀ + λv`.
+fn line_rows_extended<S: System + ?Sized>(
+    sys: &S,
+    p0: &[C64],
+    v: &[C64],
+    z: &[C64],
+    f: &mut [C64],
+) -> bool {
+    let (n, m) = (sys.nvars(), p0.len());
+    let (x, lambda) = (&z[..n], z[n]);
+    SCRATCH.with(|s| {
+        let mut s = s.borrow_mut();
+        if s.len() < m {
+            s.resize(m, Z);
+        }
+        let p = &mut s[..m];
+        line_point(p0, v, lambda, p);
+        sys.evaluate_value_extended(x, p, &mut f[..n])
+    })
+}
+
+/// Rows `0..n` of `F(x(s); p(s))` on power series, with the `m` wrapped parameters
+/// `p_i(s) = line(i)`, through `evaluate` (the wrapped system's series evaluation).
+fn line_series_rows<S: System + ?Sized, const L: usize>(
+    sys: &S,
+    m: usize,
+    line: impl Fn(usize) -> Series<L>,
+    scratch: &'static std::thread::LocalKey<RefCell<Vec<Series<L>>>>,
+    z: &[Series<L>],
+    f: &mut [Series<L>],
+    evaluate: impl FnOnce(&S, &[Series<L>], &[Series<L>], &mut [Series<L>]) -> bool,
+) -> bool {
+    let n = sys.nvars();
+    scratch.with(|s| {
+        let mut p = s.borrow_mut();
+        if p.len() < m {
+            p.resize(m, Series::default());
+        }
+        for (i, pi) in p[..m].iter_mut().enumerate() {
+            *pi = line(i);
+        }
+        evaluate(sys, &z[..n], &p[..m], &mut f[..n])
+    })
+}
+
+/// The wrapped system's groups of unknowns and `λ` (index `n`) as a group of its own.
+fn line_groups<S: System + ?Sized>(sys: &S) -> Vec<Vec<usize>> {
+    let mut groups = sys.projective_groups();
+    if !groups.is_empty() {
+        groups.push(vec![sys.nvars()]);
+    }
+    groups
 }
 
 /// `ℓ(x) = Σ_k a_k·x_{J_k} + b`, the affine function of the coordinates `J` only.
@@ -526,62 +575,108 @@ fn affine_extended(a: &[C64], b: C64, x: &[C64], coords: &[usize]) -> Cdd {
     })
 }
 
-/// The affine slices `G(x, λ; a, b) = [F(x; p₀ + λv); a·x_J + b]` of `C`, parameters `(a, b)`.
-struct SliceFamily<'a, S: ?Sized> {
-    curve: Curve<'a, S>,
+/// The witness problems `G(x, λ; p, v, a, b) = [F(x; p + λv); a·x_J + b]`: the affine
+/// slices of the curve over the line `p + λv`, with the line free as well as the slice
+/// (parameters `(p, v, a, b)`, `2m + k + 1` of them). At `(p₀, v, a, b)` the fibre is
+/// `C ∩ {ℓ = 0}`; a monodromy that moves the line mixes the witnesses far faster than one
+/// that moves the slice alone (docs/homotopy.md §A witness search that moves the line).
+struct WitnessFamily<'a, S: ?Sized> {
+    sys: &'a S,
     coords: &'a [usize],
 }
 
-impl<S: System + ?Sized> System for SliceFamily<'_, S> {
-    fn nvars(&self) -> usize {
-        self.curve.n() + 1
+impl<S: System + ?Sized> WitnessFamily<'_, S> {
+    /// `(n, m, k)`: the wrapped unknowns and parameters, and the sliced coordinates.
+    fn sizes(&self) -> (usize, usize, usize) {
+        (self.sys.nvars(), self.sys.nparams(), self.coords.len())
     }
-    fn nparams(&self) -> usize {
-        self.coords.len() + 1
-    }
-    fn evaluate(&self, z: &[C64], q: &[C64], f: &mut [C64], jac: &mut [C64]) {
-        let (n, k) = (self.curve.n(), self.coords.len());
-        self.curve.rows(z, f, Some(&mut *jac));
-        f[n] = affine(&q[..k], q[k], z, self.coords);
-        let row = &mut jac[n * (n + 1)..(n + 1) * (n + 1)];
-        row.fill(Z);
-        for (&a, &j) in q[..k].iter().zip(self.coords) {
-            row[j] = a;
+
+    /// The slice row `a·x_J + b` and its Jacobian row at `z`, for the parameters `q`.
+    fn slice_row(&self, z: &[C64], q: &[C64], f: &mut [C64], jac: Option<&mut [C64]>) {
+        let (n, m, k) = self.sizes();
+        let (a, b) = (&q[2 * m..2 * m + k], q[2 * m + k]);
+        f[n] = affine(a, b, z, self.coords);
+        if let Some(jac) = jac {
+            let row = &mut jac[n * (n + 1)..(n + 1) * (n + 1)];
+            row.fill(Z);
+            for (&a, &j) in a.iter().zip(self.coords) {
+                row[j] = a;
+            }
         }
     }
+
+    /// `F(x(s); p(s) + λ(s)·v(s)) ` and the slice row on power series.
+    fn series<const L: usize>(
+        &self,
+        scratch: &'static std::thread::LocalKey<RefCell<Vec<Series<L>>>>,
+        z: &[Series<L>],
+        q: &[Series<L>],
+        f: &mut [Series<L>],
+        evaluate: impl FnOnce(&S, &[Series<L>], &[Series<L>], &mut [Series<L>]) -> bool,
+    ) -> bool {
+        let (n, m, k) = self.sizes();
+        let lambda = z[n];
+        let line = |i: usize| q[i] + lambda * q[m + i];
+        let ok = line_series_rows(self.sys, m, line, scratch, z, f, evaluate);
+        f[n] = affine_series(
+            q[2 * m..2 * m + k].iter().copied(),
+            q[2 * m + k],
+            z,
+            self.coords,
+        );
+        ok
+    }
+}
+
+impl<S: System + ?Sized> System for WitnessFamily<'_, S> {
+    fn nvars(&self) -> usize {
+        self.sys.nvars() + 1
+    }
+    fn nparams(&self) -> usize {
+        let (_, m, k) = self.sizes();
+        2 * m + k + 1
+    }
+    fn evaluate(&self, z: &[C64], q: &[C64], f: &mut [C64], jac: &mut [C64]) {
+        let m = self.sys.nparams();
+        line_rows(self.sys, &q[..m], &q[m..2 * m], z, f, Some(&mut *jac));
+        self.slice_row(z, q, f, Some(jac));
+    }
     fn evaluate_value(&self, z: &[C64], q: &[C64], f: &mut [C64]) {
-        let (n, k) = (self.curve.n(), self.coords.len());
-        self.curve.rows(z, f, None);
-        f[n] = affine(&q[..k], q[k], z, self.coords);
+        let m = self.sys.nparams();
+        line_rows(self.sys, &q[..m], &q[m..2 * m], z, f, None);
+        self.slice_row(z, q, f, None);
     }
     fn evaluate_value_extended(&self, z: &[C64], q: &[C64], f: &mut [C64]) -> bool {
-        let (n, k) = (self.curve.n(), self.coords.len());
-        f[n] = affine_extended(&q[..k], q[k], z, self.coords).to_c64();
-        self.curve.rows_extended(z, f)
+        let (n, m, k) = self.sizes();
+        let (a, b) = (&q[2 * m..2 * m + k], q[2 * m + k]);
+        f[n] = affine_extended(a, b, z, self.coords).to_c64();
+        line_rows_extended(self.sys, &q[..m], &q[m..2 * m], z, f)
     }
-    fn evaluate_dp(&self, z: &[C64], _q: &[C64], dq: &[C64], out: &mut [C64]) {
-        let (n, k) = (self.curve.n(), self.coords.len());
-        self.curve.zero_rows(out);
-        out[n] = affine(&dq[..k], dq[k], z, self.coords);
+    /// `(∂G/∂q)·dq`: rows `0..n` are `(∂F/∂p)·(dp + λ·dv)` at `p + λv`, the slice row
+    /// `da·x_J + db`.
+    fn evaluate_dp(&self, z: &[C64], q: &[C64], dq: &[C64], out: &mut [C64]) {
+        let (n, m, k) = self.sizes();
+        let (x, lambda) = (&z[..n], z[n]);
+        SCRATCH.with(|s| {
+            let mut s = s.borrow_mut();
+            if s.len() < 2 * m {
+                s.resize(2 * m, Z);
+            }
+            let (p, dp) = s.split_at_mut(m);
+            line_point(&q[..m], &q[m..2 * m], lambda, p);
+            line_point(&dq[..m], &dq[m..2 * m], lambda, &mut dp[..m]);
+            self.sys.evaluate_dp(x, p, &dp[..m], &mut out[..n]);
+        });
+        out[n] = affine(&dq[2 * m..2 * m + k], dq[2 * m + k], z, self.coords);
     }
     fn evaluate_series(&self, z: &[Series], q: &[Series], f: &mut [Series]) -> bool {
-        let (n, k) = (self.curve.n(), self.coords.len());
-        let ok = self
-            .curve
-            .series_rows(&SERIES4, z, f, |s, x, p, f| s.evaluate_series(x, p, f));
-        f[n] = affine_series(q[..k].iter().copied(), q[k], z, self.coords);
-        ok
+        self.series(&SERIES4, z, q, f, |s, x, p, f| s.evaluate_series(x, p, f))
     }
     fn evaluate_series2(&self, z: &[Series<3>], q: &[Series<3>], f: &mut [Series<3>]) -> bool {
-        let (n, k) = (self.curve.n(), self.coords.len());
-        let ok = self
-            .curve
-            .series_rows(&SERIES3, z, f, |s, x, p, f| s.evaluate_series2(x, p, f));
-        f[n] = affine_series(q[..k].iter().copied(), q[k], z, self.coords);
-        ok
+        self.series(&SERIES3, z, q, f, |s, x, p, f| s.evaluate_series2(x, p, f))
     }
     fn projective_groups(&self) -> Vec<Vec<usize>> {
-        self.curve.projective_groups()
+        line_groups(self.sys)
     }
 }
 
@@ -908,9 +1003,14 @@ fn witness_trace<S: System + ?Sized>(
     let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
     let on_curve = |e: &WitnessSearch| e.p0 == p0 && e.coordinates == coords && e.symmetries == h;
+    // A search saved before the line moved (session 36) has nodes `(a, b)` only: this
+    // family cannot go on with it, so its test starts afresh.
+    let of_this_family =
+        |e: &WitnessSearch| e.state.parameters.len() == 2 * p0.len() + coords.len() + 1;
     let (earlier, mut resumed) = match start {
         SearchStart::New => (None, None),
-        SearchStart::Continue(e) => (Some(e).filter(on_curve), None),
+        SearchStart::Continue(e) => (Some(e).filter(|e| on_curve(e) && of_this_family(e)), None),
+        SearchStart::Resume(r) if on_curve(&r.search) && !of_this_family(&r.search) => (None, None),
         SearchStart::Resume(r) if on_curve(&r.search) => (Some(r.search), Some(r.counters)),
         SearchStart::Resume(_) => {
             return Err(Error::Homotopy(
@@ -920,29 +1020,24 @@ fn witness_trace<S: System + ?Sized>(
     };
     let drawn_v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
     let v = earlier.as_ref().map_or(drawn_v, |e| e.v.clone());
-    let curve = || Curve {
-        sys,
-        p0: p0.to_vec(),
-        v: v.clone(),
-    };
     // A slice through the seed point (x*, 0), then moved to a generic slice (a, b).
-    let slices = SliceFamily {
-        curve: curve(),
-        coords,
-    };
+    let family = WitnessFamily { sys, coords };
+    let on_line =
+        |slice: &[C64]| -> Vec<C64> { p0.iter().chain(&v).chain(slice).copied().collect() };
     let a_star = random_unit(k, &mut rng);
     let mut q_star = a_star.clone();
     q_star.push(-affine(&a_star, Z, seed_x, coords));
     let drawn_q: Vec<C64> = random_unit(k + 1, &mut rng);
     let q = earlier.as_ref().map_or(drawn_q, |e| e.q.clone());
+    let base = on_line(&q);
     let mut z_star = seed_x.clone();
     z_star.push(Z);
     // The seed witness of a new search: the seed point moved to the generic slice q.
     let seed_witness = || -> Result<Vec<C64>, Error> {
         let moved = track(
-            &slices,
+            &family,
             &z_star,
-            &ParameterPath::segment(q_star.clone(), q.clone()),
+            &ParameterPath::segment(on_line(&q_star), base.clone()),
             &witness_tracker(&opts.tracker),
         )
         .map_err(|e| Error::Homotopy(e.to_string()))?;
@@ -953,6 +1048,20 @@ fn witness_trace<S: System + ?Sized>(
             )));
         }
         Ok(moved.x)
+    };
+    // The search's nodes: data from the caller's sampler (random complex parameters
+    // without one), a random direction and a random slice.
+    let line_nodes: NodeSampler = {
+        let (data, p0, v) = (opts.node_sampler.clone(), p0.to_vec(), v.clone());
+        Arc::new(move |rng: &mut ChaCha8Rng| {
+            let mut node = match &data {
+                Some(f) => f(rng),
+                None => random_node(&p0, rng),
+            };
+            node.extend(random_node(&v, rng));
+            node.extend(random_unit(k + 1, rng));
+            node
+        })
     };
     // The search on this curve, at a state of its graph.
     let this_curve = WitnessSearch {
@@ -989,7 +1098,7 @@ fn witness_trace<S: System + ?Sized>(
     });
     let slice_opts = MonodromyOptions {
         seed: opts.seed ^ 0x0051_1ce5,
-        node_sampler: None,
+        node_sampler: Some(line_nodes),
         progress,
         checkpoint: None,
         loop_checkpoint,
@@ -998,7 +1107,11 @@ fn witness_trace<S: System + ?Sized>(
         ..opts.clone()
     };
     let pencil = TracePencil {
-        curve: curve(),
+        curve: Curve {
+            sys,
+            p0: p0.to_vec(),
+            v: v.clone(),
+        },
         coords,
         a: q[..k].to_vec(),
         b: q[k],
@@ -1036,7 +1149,7 @@ fn witness_trace<S: System + ?Sized>(
                     ..search_opts
                 };
                 (
-                    Monodromy::from_state(&slices, &state, &resumed)?,
+                    Monodromy::from_state(&family, &state, &resumed)?,
                     c.max_edges,
                 )
             }
@@ -1049,13 +1162,13 @@ fn witness_trace<S: System + ?Sized>(
                     ..search_opts
                 };
                 let max_edges = resumed.max_edges;
-                (Monodromy::from_state(&slices, &state, &resumed)?, max_edges)
+                (Monodromy::from_state(&family, &state, &resumed)?, max_edges)
             }
             (None, _) => {
                 paths += 1;
                 let max_edges = search_opts.max_edges;
                 (
-                    Monodromy::new(&slices, &q, &seed_witness()?, &search_opts)?,
+                    Monodromy::new(&family, &base, &seed_witness()?, &search_opts)?,
                     max_edges,
                 )
             }
@@ -1696,8 +1809,8 @@ mod tests {
             v: random_unit(form.nparams(), &mut ChaCha8Rng::seed_from_u64(8)),
         };
         let coords = [0, 2, 3];
-        let slices = SliceFamily {
-            curve: curve(),
+        let witnesses = WitnessFamily {
+            sys: &form,
             coords: &coords,
         };
         let pencil = TracePencil {
@@ -1706,7 +1819,7 @@ mod tests {
             a: random_unit(3, &mut rng),
             b: C64::new(0.3, -0.4),
         };
-        let systems: [&dyn System; 2] = [&slices, &pencil];
+        let systems: [&dyn System; 2] = [&witnesses, &pencil];
         for sys in systems {
             let (nz, nq) = (sys.nvars(), sys.nparams());
             assert_eq!(nz, n + 1);
@@ -1761,20 +1874,23 @@ mod tests {
         let pair = crate::synthetic::pair::<C64, _>(&form, &mut rng);
         let n = form.nvars();
         let coords = [0, n];
-        let slices = SliceFamily {
-            curve: Curve {
-                sys: &form,
-                p0: pair.p.clone(),
-                v: random_unit(form.nparams(), &mut rng),
-            },
+        let witnesses = WitnessFamily {
+            sys: &form,
             coords: &coords,
         };
         let mut groups = form.projective_groups();
         groups.push(vec![n]);
-        assert_eq!(slices.projective_groups(), groups);
+        assert_eq!(witnesses.projective_groups(), groups);
         let a = random_unit(1, &mut rng);
-        let q_star = vec![a[0], C64::new(1.0, 0.0), -a[0] * pair.x[0]];
-        let q = random_unit(3, &mut rng);
+        let line: Vec<C64> = pair
+            .p
+            .iter()
+            .copied()
+            .chain(random_unit(form.nparams(), &mut rng))
+            .collect();
+        let on_line = |slice: &[C64]| -> Vec<C64> { line.iter().chain(slice).copied().collect() };
+        let q_star = on_line(&[a[0], C64::new(1.0, 0.0), -a[0] * pair.x[0]]);
+        let q = on_line(&random_unit(3, &mut rng));
         let path = ParameterPath::segment(q_star, q);
         let mut z_star = pair.x.clone();
         z_star.push(Z);
@@ -1782,9 +1898,9 @@ mod tests {
             projective: false,
             ..TrackerOptions::default()
         };
-        let affine = track(&slices, &z_star, &path, &opts).unwrap();
+        let affine = track(&witnesses, &z_star, &path, &opts).unwrap();
         assert_eq!(affine.status, PathStatus::Success);
-        let proj = Projective::new(&slices, &groups, &z_star).unwrap();
+        let proj = Projective::new(&witnesses, &groups, &z_star).unwrap();
         let lifted = proj.lift(&z_star).unwrap();
         let r = track(&proj, &lifted, &path, &opts).unwrap();
         assert_eq!(r.status, PathStatus::Success);
