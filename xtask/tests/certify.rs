@@ -39,9 +39,10 @@ fn report(out: &std::process::Output) -> String {
     line.rsplit_once(", ").expect("a timing").0.to_string()
 }
 
-/// 11000 M = 2 with `d12_12` dropped (20 solutions, a trace test of two pencil checks, ~25 s).
+/// 11000 M = 2 with `d12_12` dropped (20 solutions, a trace test of one pencil check since the
+/// witness search moves the line, ~25 s): killed after a loop of its witness search.
 #[test]
-fn a_trace_test_killed_after_a_check_resumes_to_the_same_report() {
+fn a_trace_test_killed_in_its_witness_search_resumes_to_the_same_report() {
     let dir = tmp("resume");
     let start = dir.join("s11.ron");
     let made = Command::new(XTASK)
@@ -72,14 +73,14 @@ fn a_trace_test_killed_after_a_check_resumes_to_the_same_report() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let checked = || std::fs::read_to_string(&state).is_ok_and(|t| t.contains("checks:1"));
+    let saved = || std::fs::read_to_string(&state).is_ok_and(|t| t.contains("search:"));
     let clock = Instant::now();
-    while !checked() && clock.elapsed() < Duration::from_secs(300) {
+    while !saved() && clock.elapsed() < Duration::from_secs(300) {
         std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    assert!(checked(), "no state after a pencil check was saved");
+    assert!(saved(), "no state of the witness search was saved");
 
     let out = certify(&start, Some(&state)).output().unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("resuming the trace test"));
