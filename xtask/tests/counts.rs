@@ -239,22 +239,21 @@ fn a_class_killed_between_loops_continues_exactly_where_it_stopped() {
     }
 }
 
-/// The certified-run states under `dir` (`class_*.certify.ron`) saved in a trace test after
-/// at least one pencil check, so that the resumed test draws from a restored random stream.
+/// The certified-run states under `dir` (`class_*.certify.ron`) saved in a trace test's
+/// witness search. (Since the search moves the line, session 36, this class certifies at its
+/// first pencil check, so no state follows a check here; the restored random stream after one
+/// is `solver_gen`'s `a_trace_test_resumes_from_any_state_of_its_witness_search`.)
 fn tested_states(dir: &Path) -> Vec<PathBuf> {
     ending(dir, ".certify.ron")
         .into_iter()
-        .filter(|p| {
-            std::fs::read_to_string(p)
-                .is_ok_and(|t| t.contains("Testing(") && !t.contains("checks:0"))
-        })
+        .filter(|p| std::fs::read_to_string(p).is_ok_and(|t| t.contains("Testing(")))
         .collect()
 }
 
-/// A certified class (Table 1, 11000 M = 2: 20 solutions, three pencil checks, ~25 s) killed
-/// inside its trace test, after a pencil check, resumes from its `.certify.ron` to the result
-/// of an uninterrupted run: the same count, paths and trace residuals, bit for bit. Another
-/// seed may not take the state over.
+/// A certified class (Table 1, 11000 M = 2: 20 solutions, ~25 s) killed inside its trace
+/// test's witness search resumes from its `.certify.ron` to the result of an uninterrupted
+/// run: the same count, paths and trace residuals, bit for bit. Another seed may not take the
+/// state over.
 #[test]
 fn a_certified_class_killed_in_its_trace_test_continues_exactly_where_it_stopped() {
     let (reference, killed) = (tmp("whole-certified"), tmp("certified-killed"));
