@@ -778,7 +778,7 @@ pub struct TraceReport {
     pub lost: usize,
     /// Trace checks, each of up to [`PENCIL_ATTEMPTS`] pencil runs: one per level of
     /// [`SLICE_CHECK_LOOPS`] up to `stagnant_loops` at which the slice search had found new
-    /// witnesses; 0 when no slice separates the fibre (the test then tracks nothing, and the
+    /// witnesses or the last check had lost pencil paths; 0 when no slice separates the fibre (the test then tracks nothing, and the
     /// residual is ∞).
     pub checks: usize,
     /// The level of [`SLICE_CHECK_LOOPS`] the slice search stopped at: loops without a new
@@ -1198,8 +1198,10 @@ fn witness_trace<S: System + ?Sized>(
                 return Ok((r, None));
             }
             let witnesses = closed_under(&searched.solutions, &h, n + 1);
-            // The witnesses only grow, so an unchanged count is an unchanged set.
-            if checked.is_none_or(|(e, ..)| e != witnesses.len()) {
+            // The witnesses only grow, so an unchanged count is an unchanged set. A check
+            // whose pencil runs all lost paths tested nothing (residual ∞), so the next level
+            // checks again, at other phases of τ.
+            if checked.is_none_or(|(e, _, lost)| e != witnesses.len() || lost > 0) {
                 let (residuals, pencil_paths, lost) =
                     pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
                 paths += pencil_paths;
