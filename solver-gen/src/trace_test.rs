@@ -605,7 +605,7 @@ impl<S: System + ?Sized> WitnessFamily<'_, S> {
         }
     }
 
-    /// `F(x(s); p(s) + λ(s)·v(s)) ` and the slice row on power series.
+    /// `F(x(s); p(s) + λ(s)·v(s))` and the slice row on power series.
     fn series<const L: usize>(
         &self,
         scratch: &'static std::thread::LocalKey<RefCell<Vec<Series<L>>>>,
@@ -778,8 +778,8 @@ pub struct TraceReport {
     pub lost: usize,
     /// Trace checks, each of up to [`PENCIL_ATTEMPTS`] pencil runs: one per level of
     /// [`SLICE_CHECK_LOOPS`] up to `stagnant_loops` at which the slice search had found new
-    /// witnesses or the last check had lost pencil paths; 0 when no slice separates the fibre (the test then tracks nothing, and the
-    /// residual is ∞).
+    /// witnesses or the last check had lost pencil paths; 0 when no slice separates the fibre
+    /// (the test then tracks nothing, and the residual is ∞).
     pub checks: usize,
     /// The level of [`SLICE_CHECK_LOOPS`] the slice search stopped at: loops without a new
     /// witness before the last check (0 when nothing was tracked).
