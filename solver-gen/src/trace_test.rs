@@ -1005,8 +1005,8 @@ fn witness_trace<S: System + ?Sized>(
     let on_curve = |e: &WitnessSearch| e.p0 == p0 && e.coordinates == coords && e.symmetries == h;
     // A search saved before the line moved (session 36) has nodes `(a, b)` only: this
     // family cannot go on with it, so its test starts afresh.
-    let of_this_family =
-        |e: &WitnessSearch| e.state.parameters.len() == 2 * p0.len() + coords.len() + 1;
+    let family = WitnessFamily { sys, coords };
+    let of_this_family = |e: &WitnessSearch| e.state.parameters.len() == family.nparams();
     let (earlier, mut resumed) = match start {
         SearchStart::New => (None, None),
         SearchStart::Continue(e) => (Some(e).filter(|e| on_curve(e) && of_this_family(e)), None),
@@ -1021,7 +1021,6 @@ fn witness_trace<S: System + ?Sized>(
     let drawn_v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
     let v = earlier.as_ref().map_or(drawn_v, |e| e.v.clone());
     // A slice through the seed point (x*, 0), then moved to a generic slice (a, b).
-    let family = WitnessFamily { sys, coords };
     let on_line =
         |slice: &[C64]| -> Vec<C64> { p0.iter().chain(&v).chain(slice).copied().collect() };
     let a_star = random_unit(k, &mut rng);
