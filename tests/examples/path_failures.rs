@@ -6,16 +6,17 @@
 //! `cargo run --release -p autocal-tests --example path_failures -- start-data/fguv0.ron`
 //!
 //! Knobs (environment): the tracker knobs of [`autocal_tests::tracker_knobs`] (`MS`, `PT`,
-//! `THETA`, `CT`, `MI`, `MAXSTEP`, `RETRIES`, `BEND`, `DETOUR`, `PROJ`, `PRED`; defaults: the online
-//! solvers' options), `MOVE=s` = first move the start system to a random complex node of
-//! modulus ~s, `NPATHS=n` = only the first `n` start solutions, `PATH_ONLY=i` = only start
-//! solution `i`, `INSTANCE=i` = one target only: instance `i` of seed 2024 (the default of
-//! `cargo xtask instances`: a real target with a known real solution, as a consistent scene
-//! gives), with the distance of the closest endpoint to its true solution; with `NOISE=σ` its
-//! parameters (normalised image coordinates) get Gaussian noise of that deviation first;
-//! `SHOW_X=1` prints the last point of every failed path; `ARC=h` tracks along the arc
-//! `ParameterPath::arc(h)` through complex `t` instead of the straight segment (the second
-//! pass of the online solvers has `h = ARC_HEIGHT`).
+//! `THETA`, `CT`, `MI`, `MAXSTEP`, `RETRIES`, `BEND`, `DETOUR`, `PROJ`, `PRED`; defaults: the
+//! online solvers' options), `MOVE=s` = first move the start system to a random complex node of
+//! modulus ~s, `MOVE_SCENE=δ` = first move it to the parameters of instance 999 (seed 2024) plus
+//! complex Gaussian noise of deviation δ (docs/homotopy.md §Why scenes cost more), `NPATHS=n` =
+//! only the first `n` start solutions, `PATH_ONLY=i` = only start solution `i`, `INSTANCE=i` =
+//! one target only: instance `i` of seed 2024 (the default of `cargo xtask instances`: a real
+//! target with a known real solution, as a consistent scene gives), with the distance of the
+//! closest endpoint to its true solution; with `NOISE=σ` its parameters (normalised image
+//! coordinates) get Gaussian noise of that deviation first; `SHOW_X=1` prints the last point of
+//! every failed path; `ARC=h` tracks along the arc `ParameterPath::arc(h)` through complex `t`
+//! instead of the straight segment (the second pass of the online solvers has `h = ARC_HEIGHT`).
 use autocal_tests::{knob, tracker_knobs};
 use num_complex::Complex64 as C64;
 use rand::{Rng, SeedableRng};
@@ -98,19 +99,33 @@ fn run<S: System>(sys: &S, form: &Formulation, data: StartData) {
     }
     // The online solvers' re-runs (`SolveOptions::default().tracker`) with the knobs applied.
     let opts = tracker_knobs(solvers::online::SolveOptions::default().tracker);
+    let scene_node = std::env::var("MOVE_SCENE")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok());
     if let Some(scale) = std::env::var("MOVE")
         .ok()
         .and_then(|s| s.parse::<f64>().ok())
+        .or(scene_node)
     {
-        let p1: Vec<C64> = p0
-            .iter()
-            .map(|_| {
-                C64::from_polar(
-                    scale * rng.gen_range(0.5..1.5),
-                    rng.gen_range(0.0..std::f64::consts::TAU),
-                )
-            })
-            .collect();
+        let scene = instances::instance(form, 2024, 999).p;
+        let p1: Vec<C64> = if scene_node.is_some() {
+            scene
+                .iter()
+                .map(|&v| {
+                    let z: [f64; 2] = [rng.sample(StandardNormal), rng.sample(StandardNormal)];
+                    C64::new(v + scale * z[0], scale * z[1])
+                })
+                .collect()
+        } else {
+            p0.iter()
+                .map(|_| {
+                    C64::from_polar(
+                        scale * rng.gen_range(0.5..1.5),
+                        rng.gen_range(0.0..std::f64::consts::TAU),
+                    )
+                })
+                .collect()
+        };
         let moved = track(&sols, &p0, &p1, &TrackerOptions::default());
         let ok: Vec<Vec<C64>> = moved
             .into_iter()
