@@ -130,7 +130,7 @@ pub fn linear_trace(narrow: f64, wide: f64) -> bool {
 }
 
 /// Certification rounds by default (`MonodromyOptions::certify_rounds`; each adds a monodromy
-/// loop when the previous trace test failed, and continues its witness search).
+/// loop when the previous trace test failed, and moves its witnesses to a new line).
 pub const CERTIFY_ROUNDS: usize = 3;
 
 /// The trace is checked when the monodromy that computes `W_ℓ` has run this many loops
@@ -849,15 +849,16 @@ pub fn trace_test<S: System + ?Sized>(
     slice: &Slice,
     opts: &MonodromyOptions,
 ) -> Result<TraceReport, Error> {
-    trace_test_continuing(sys, p0, w0, slice, opts, None).map(|(report, _)| report)
+    trace_test_after(sys, p0, w0, slice, opts, None).map(|(report, _)| report)
 }
 
-/// The witness search of a [`trace_test`], kept so that a later test of the same curve goes
-/// on with it. `W_ℓ = C ∩ {ℓ = 0}` depends on the base `p₀`, the direction `v` and the slice
-/// `ℓ`, not on `W₀`: a round of [`solve_certified`] whose base is unchanged (its fibre may
-/// have grown) continues the search where the last round stopped, with another
-/// [`SLICE_MAX_EDGES`] of edges, instead of starting over on a new curve (docs/homotopy.md
-/// §Witness searches go on across rounds).
+/// The witness search of a [`trace_test`], kept so that a later test of the same base starts
+/// from its witnesses. `W_ℓ = C ∩ {ℓ = 0}` depends on the base `p₀`, the direction `v` and
+/// the slice `ℓ`, not on `W₀`: a round of [`solve_certified`] whose base is unchanged (its
+/// fibre may have grown) moves the last round's witnesses to a new direction and slice and
+/// searches on from there, instead of starting over from one seed witness (session 31
+/// continued the search on the same line; a search that has stagnated there stays stuck:
+/// docs/homotopy.md §A failed round moves to a new line).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WitnessSearch {
     p0: Vec<C64>,
@@ -906,8 +907,10 @@ impl SearchInFlight {
 enum SearchStart {
     /// A new search on a curve drawn from the options' seed.
     New,
-    /// The search an earlier test of the same curve left ([`WitnessSearch`]).
-    Continue(WitnessSearch),
+    /// A new search on a line and slice drawn from the options' seed (other than the earlier
+    /// one's), starting from the witnesses of the search an earlier test of the same base
+    /// left ([`WitnessSearch`]), moved there.
+    Move(WitnessSearch),
     /// The test that stopped there, resumed.
     Resume(SearchInFlight),
 }
@@ -924,12 +927,12 @@ fn set_word_pos(rng: &mut ChaCha8Rng, [hi, lo]: [u64; 2]) {
     rng.set_word_pos((u128::from(hi) << 64) | u128::from(lo));
 }
 
-/// [`trace_test`], continuing the witness search `earlier` when it was made on this curve
-/// (same base `p₀`, slice coordinates and symmetries `H`; otherwise a new search as in
-/// [`trace_test`], whose direction and slice are drawn from `opts.seed`). Returns the report
-/// and the search to continue next time (`None` when the last search jumped, or no slice
-/// separates the fibre).
-pub fn trace_test_continuing<S: System + ?Sized>(
+/// [`trace_test`], starting from the witnesses of the search `earlier` when it was made on this
+/// base (same `p₀`, slice coordinates and symmetries `H`): they are moved to a new direction
+/// and slice drawn from `opts.seed` (other than `earlier`'s), and the search goes on there.
+/// Otherwise a new search as in [`trace_test`]. Returns the report and the search for the next
+/// test (`None` when the last search jumped, or no slice separates the fibre).
+pub fn trace_test_after<S: System + ?Sized>(
     sys: &S,
     p0: &[C64],
     w0: &[Vec<C64>],
@@ -937,7 +940,7 @@ pub fn trace_test_continuing<S: System + ?Sized>(
     opts: &MonodromyOptions,
     earlier: Option<WitnessSearch>,
 ) -> Result<(TraceReport, Option<WitnessSearch>), Error> {
-    let start = earlier.map_or(SearchStart::New, SearchStart::Continue);
+    let start = earlier.map_or(SearchStart::New, SearchStart::Move);
     witness_trace(sys, p0, w0, slice, opts, start, None)
 }
 
@@ -957,7 +960,7 @@ pub fn trace_test_resumable<S: System + ?Sized>(
     witness_trace(sys, p0, w0, slice, opts, start, on_loop).map(|(report, _)| report)
 }
 
-/// The trace test of [`trace_test_continuing`], from `start`, telling `on_loop` where it stands
+/// The trace test of [`trace_test_after`], from `start`, telling `on_loop` where it stands
 /// after each loop of its witness search.
 fn witness_trace<S: System + ?Sized>(
     sys: &S,
@@ -1007,18 +1010,28 @@ fn witness_trace<S: System + ?Sized>(
     // family cannot go on with it, so its test starts afresh.
     let family = WitnessFamily { sys, coords };
     let of_this_family = |e: &WitnessSearch| e.state.parameters.len() == family.nparams();
-    let (earlier, mut resumed) = match start {
-        SearchStart::New => (None, None),
-        SearchStart::Continue(e) => (Some(e).filter(|e| on_curve(e) && of_this_family(e)), None),
-        SearchStart::Resume(r) if on_curve(&r.search) && !of_this_family(&r.search) => (None, None),
-        SearchStart::Resume(r) if on_curve(&r.search) => (Some(r.search), Some(r.counters)),
+    let (earlier, mut moved, mut resumed) = match start {
+        SearchStart::New => (None, None, None),
+        SearchStart::Move(e) => (
+            None,
+            Some(e).filter(|e| on_curve(e) && of_this_family(e)),
+            None,
+        ),
+        SearchStart::Resume(r) if on_curve(&r.search) && !of_this_family(&r.search) => {
+            (None, None, None)
+        }
+        SearchStart::Resume(r) if on_curve(&r.search) => (Some(r.search), None, Some(r.counters)),
         SearchStart::Resume(_) => {
             return Err(Error::Homotopy(
                 "the saved witness search is not on this fibre's curve".into(),
             ))
         }
     };
-    let drawn_v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
+    let mut drawn_v: Vec<C64> = random_node(&vec![Z; p0.len()], &mut rng);
+    if moved.as_ref().is_some_and(|e| e.v == drawn_v) {
+        // The earlier search drew its line from the same seed: the next draw is another.
+        drawn_v = random_node(&vec![Z; p0.len()], &mut rng);
+    }
     let v = earlier.as_ref().map_or(drawn_v, |e| e.v.clone());
     // A slice through the seed point (x*, 0), then moved to a generic slice (a, b).
     let on_line =
@@ -1047,6 +1060,23 @@ fn witness_trace<S: System + ?Sized>(
             )));
         }
         Ok(moved.x)
+    };
+    // The witnesses of an earlier search on another line and slice of this base, moved to
+    // this one along a segment of the family (first attempts only: a re-run may end on
+    // another path's witness). Each is a point of `C ∩ {ℓ = 0}` on the component of the
+    // earlier search; the ones lost here are found again by the search.
+    let moved_witnesses = |e: &WitnessSearch| -> Result<Vec<Vec<C64>>, Error> {
+        let [(_, earlier_witnesses), _] = e.state.fibres();
+        let from: Vec<C64> = e.p0.iter().chain(&e.v).chain(&e.q).copied().collect();
+        let segment = ParameterPath::segment(from, base.clone());
+        let tracker = witness_tracker(&opts.tracker);
+        let results = track_all(&family, &earlier_witnesses, &segment, &tracker)
+            .map_err(|e| Error::Homotopy(e.to_string()))?;
+        Ok(results
+            .into_iter()
+            .filter(|r| r.status == PathStatus::Success && r.attempts == 1)
+            .map(|r| r.x)
+            .collect())
     };
     // The search's nodes: data from the caller's sampler (random complex parameters
     // without one), a random direction and a random slice.
@@ -1152,24 +1182,22 @@ fn witness_trace<S: System + ?Sized>(
                     c.max_edges,
                 )
             }
-            (Some(mut state), None) => {
-                earlier_paths = state.paths;
-                state.stagnant = 0;
-                let resumed = MonodromyOptions {
-                    seed: state.seed,
-                    max_edges: state.edges + slice_opts.max_edges,
-                    ..search_opts
-                };
-                let max_edges = resumed.max_edges;
-                (Monodromy::from_state(&family, &state, &resumed)?, max_edges)
-            }
-            (None, _) => {
-                paths += 1;
+            _ => {
                 let max_edges = search_opts.max_edges;
-                (
-                    Monodromy::new(&family, &base, &seed_witness()?, &search_opts)?,
-                    max_edges,
-                )
+                let start = match moved.take() {
+                    Some(e) => {
+                        paths += e.state.solutions.len();
+                        moved_witnesses(&e)?
+                    }
+                    None => Vec::new(),
+                };
+                let m = if start.is_empty() {
+                    paths += 1;
+                    Monodromy::new(&family, &base, &seed_witness()?, &search_opts)?
+                } else {
+                    Monodromy::from_solutions(&family, &base, &start, &search_opts)?
+                };
+                (m, max_edges)
             }
         };
         for (level, &stagnation) in SLICE_CHECK_LOOPS.iter().enumerate().skip(first_level) {
@@ -1374,7 +1402,7 @@ pub enum CertifyStage {
     /// The test of round `rounds`, in flight.
     Testing(SearchInFlight),
     /// The test of round `rounds − 1` failed and `W₀` has grown by its loop; the next test
-    /// continues this witness search.
+    /// starts from this witness search's witnesses, moved to a new line.
     Continuing(Option<WitnessSearch>),
     /// The test of round `rounds − 1` failed, the last that the run's `certify_rounds`
     /// allowed (its end, uncertified): a resume with more rounds grows `W₀` by a loop and
@@ -1389,7 +1417,7 @@ pub type CertifyCheckpointHook = Arc<dyn Fn(&CertifyState) + Send + Sync>;
 /// Monodromy from `(x₀, p₀)`, then the trace test of the larger of its two fibres (the
 /// result is based there, [`MonodromyResult::based_at_larger_fibre`]); while it fails (at most
 /// `opts.certify_rounds` times), add a loop (while [`Monodromy::can_grow`]), saturate again
-/// and re-test, continuing the witness search. With `opts.certify_checkpoint` the run
+/// and re-test, moving the witnesses to a new line. With `opts.certify_checkpoint` the run
 /// reports its [`CertifyState`] as it goes.
 pub fn solve_certified<S: System + ?Sized>(
     sys: &S,
@@ -1423,7 +1451,7 @@ pub fn resume_certified<S: System + ?Sized>(
             SearchStart::New
         }
         CertifyStage::Testing(t) => SearchStart::Resume(t.clone()),
-        CertifyStage::Continuing(s) => s.clone().map_or(SearchStart::New, SearchStart::Continue),
+        CertifyStage::Continuing(s) => s.clone().map_or(SearchStart::New, SearchStart::Move),
         CertifyStage::Failed(s) => {
             if done.round >= opts.certify_rounds.max(1) {
                 return Err(Error::Homotopy(format!(
@@ -1433,7 +1461,7 @@ pub fn resume_certified<S: System + ?Sized>(
                 )));
             }
             grow(&mut m)?;
-            s.clone().map_or(SearchStart::New, SearchStart::Continue)
+            s.clone().map_or(SearchStart::New, SearchStart::Move)
         }
     };
     certify_rounds(sys, m, done, start, slice, opts)
@@ -1534,7 +1562,7 @@ fn certify_rounds<S: System + ?Sized>(
         if let Some(hook) = &opts.certify_checkpoint {
             hook(&state(&m, &done, CertifyStage::Continuing(kept.clone())));
         }
-        start = kept.map_or(SearchStart::New, SearchStart::Continue);
+        start = kept.map_or(SearchStart::New, SearchStart::Move);
     }
 }
 
@@ -2090,34 +2118,41 @@ mod tests {
         assert!(broken.checks >= 1);
     }
 
-    /// A witness search goes on across tests of the same curve: the search of a failed test
-    /// (one solution of `W₀` missing) is continued by the test of the complete `W₀` on the
-    /// same base, which keeps its witnesses in their order, adds edges to its graph and
-    /// certifies with fewer paths than a test that starts a new search.
+    /// A later test of the same base starts from the witnesses of an earlier one: the search of
+    /// a failed test (one solution of `W₀` missing) hands its witnesses to the test of the
+    /// complete `W₀`, which moves them to another line and slice, keeps every one of them
+    /// there (the toy's paths are easy: all are witnesses of the new line, to the rounding
+    /// error) and certifies.
     #[test]
-    fn a_witness_search_goes_on_where_the_last_test_of_its_curve_stopped() {
+    fn a_later_test_moves_the_witnesses_of_the_last_to_a_new_line() {
         let (p, opts, full) = toy_certified();
         let w0 = &full.monodromy.solutions;
         let all = Slice::all(2);
-        let (broken, kept) = trace_test_continuing(&Toy, &p, &w0[1..], &all, &opts, None).unwrap();
+        let (broken, kept) = trace_test_after(&Toy, &p, &w0[1..], &all, &opts, None).unwrap();
         assert!(!broken.certifies(), "{broken:?}");
-        let kept = kept.expect("a search to continue");
+        let kept = kept.expect("a search for the next test");
         let (fixed, again) =
-            trace_test_continuing(&Toy, &p, w0, &all, &opts, Some(kept.clone())).unwrap();
+            trace_test_after(&Toy, &p, w0, &all, &opts, Some(kept.clone())).unwrap();
         assert!(fixed.certifies(), "{fixed:?}");
         assert_eq!(fixed.witnesses, broken.witnesses);
-        let again = again.expect("a search to continue");
-        assert!(again.state.edges > kept.state.edges);
-        assert_eq!(
-            again.state.solutions[..kept.state.solutions.len()],
-            kept.state.solutions
-        );
-        let fresh = trace_test(&Toy, &p, w0, &all, &opts).unwrap();
-        assert!(fresh.certifies(), "{fresh:?}");
-        assert!(
-            fixed.paths_tracked < fresh.paths_tracked,
-            "{fixed:?} {fresh:?}"
-        );
+        let again = again.expect("a search for the next test");
+        assert_ne!(again.v, kept.v);
+        assert_ne!(again.q, kept.q);
+        // The search started from the moved witnesses, and every one of them is a point of
+        // the new line's curve on the new slice.
+        assert_eq!(again.state.solutions.len(), kept.state.solutions.len());
+        let family = WitnessFamily {
+            sys: &Toy,
+            coords: &all.coordinates,
+        };
+        let [(base, witnesses), _] = again.state.fibres();
+        let on_new_line: Vec<C64> = p.iter().chain(&again.v).chain(&again.q).copied().collect();
+        assert_eq!(base, on_new_line);
+        let mut f = vec![C64::new(0.0, 0.0); family.nvars()];
+        for z in &witnesses {
+            family.evaluate_value(z, &base, &mut f);
+            assert!(f.iter().all(|r| r.norm() < 1e-12), "{z:?}: {f:?}");
+        }
     }
 
     /// The certificates' residuals (narrow, wide) pass, and so do the toy's at the rounding
@@ -2136,7 +2171,7 @@ mod tests {
 
     /// `certify_rounds` bounds the trace tests of `solve_certified`: from a monodromy stopped
     /// at its first saturation, one round leaves the toy's fibre uncertified, while more
-    /// rounds (each one more loop, and the witness search continued) certify its four
+    /// rounds (each one more loop, and the witnesses moved to a new line) certify its four
     /// solutions; at the monodromy's edge bound the rounds still run.
     #[test]
     fn certify_rounds_bound_the_trace_tests_and_more_of_them_complete_the_fibre() {
