@@ -72,8 +72,8 @@ use crate::monodromy::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use solvers::homotopy::{
-    track, track_all, Cdd, ParameterPath, PathStatus, Series, System, TrackerOptions, C64,
-    RESOLVABLE_CONDITION,
+    track, track_all, Cdd, ParameterPath, PathResult, PathStatus, Series, System, TrackerOptions,
+    C64, RESOLVABLE_CONDITION,
 };
 use std::cell::RefCell;
 use std::sync::{Arc, Mutex};
@@ -1290,6 +1290,15 @@ fn solution_set(points: &[Vec<C64>], n: usize) -> SolutionSet {
 /// ones passed near).
 pub const PENCIL_ATTEMPTS: usize = 3;
 
+/// Re-runs of one lost pencil path within a run, each along its own random bend of the path
+/// from `0` to the run's target (modulus of the bend between `|τ|` and `2|τ|`, random phase).
+/// Only the fibre's sum matters, not which start reaches which point, so a bent path may end
+/// anywhere in the fibre; a lost path is re-run until it ends at a point no other path
+/// reached. Before session 37 one lost path of `D + e` cost the whole run (`4(D + e)` paths):
+/// fguv0's check on `λ₁₂` lost 5 of about 130 000 in each of its three runs. Three bends make a
+/// path that a bend can save cost at most three more paths.
+pub const PENCIL_REPAIRS: usize = 3;
+
 /// Tracks `(W₀ × {0}) ∪ W_ℓ` along the pencil `λ·ℓ(x) = t` from `t = 0` to `±τ` and `±4τ`,
 /// `|τ|` = [`TRACE_STEP`], up to [`PENCIL_ATTEMPTS`] times; returns the relative second
 /// differences of the trace of `(x_J, λ)` over `±τ` and over `±4τ` (∞ when every run lost a
@@ -1333,14 +1342,13 @@ fn pencil_trace<S: System + ?Sized>(
         lost = 0;
         for target in [tau, -tau, tau * 4.0, -tau * 4.0] {
             let path = ParameterPath::segment(vec![Z], vec![target]);
-            let res = track_all(pencil, &starts, &path, &tracker)
+            let mut res = track_all(pencil, &starts, &path, &tracker)
                 .map_err(|e| Error::Homotopy(e.to_string()))?;
             paths += res.iter().map(|r| r.attempts).sum::<usize>();
-            let mut fibre = SolutionSet::new(n + 1, DEDUP_TOL, 0);
-            lost += res
-                .iter()
-                .filter(|r| !r.is_success() || !fibre.insert(r.x.clone()))
-                .count();
+            let (lost_here, repair_paths) =
+                repair_pencil_paths(pencil, &starts, target, &tracker, &mut res, rng)?;
+            paths += repair_paths;
+            lost += lost_here;
             sums.push(sum(res.iter().map(|r| r.x.as_slice()), &traced));
         }
         if lost == 0 {
@@ -1350,6 +1358,45 @@ fn pencil_trace<S: System + ?Sized>(
         }
     }
     Ok(([f64::INFINITY; 2], paths, lost))
+}
+
+/// Re-runs the pencil paths of one run towards `target` that failed or ended where an earlier
+/// path had, each at most [`PENCIL_REPAIRS`] times along a random bend, and keeps a re-run
+/// that ends at a new point of the fibre. Returns the paths still lost and the paths tracked.
+fn repair_pencil_paths<S: System + ?Sized>(
+    pencil: &TracePencil<'_, S>,
+    starts: &[Vec<C64>],
+    target: C64,
+    tracker: &TrackerOptions,
+    res: &mut [PathResult],
+    rng: &mut ChaCha8Rng,
+) -> Result<(usize, usize), Error> {
+    let mut fibre = SolutionSet::new(pencil.curve.n() + 1, DEDUP_TOL, 0);
+    let lost: Vec<usize> = (0..res.len())
+        .filter(|&i| !res[i].is_success() || !fibre.insert(res[i].x.clone()))
+        .collect();
+    let (mut still_lost, mut paths) = (0, 0);
+    for i in lost {
+        let repaired = (0..PENCIL_REPAIRS).find_map(|_| {
+            let bend = C64::from_polar(
+                target.norm() * rng.gen_range(1.0..2.0),
+                rng.gen_range(0.0..std::f64::consts::TAU),
+            );
+            let path = ParameterPath::bent(vec![Z], vec![target], vec![bend]);
+            match track(pencil, &starts[i], &path, tracker) {
+                Ok(r) => {
+                    paths += r.attempts;
+                    (r.is_success() && fibre.insert(r.x.clone())).then_some(Ok(r))
+                }
+                Err(e) => Some(Err(Error::Homotopy(e.to_string()))),
+            }
+        });
+        match repaired {
+            Some(r) => res[i] = r?,
+            None => still_lost += 1,
+        }
+    }
+    Ok((still_lost, paths))
 }
 
 /// `Σ z_I` over the points, for the coordinates `I`.
@@ -2152,6 +2199,55 @@ mod tests {
         for z in &witnesses {
             family.evaluate_value(z, &base, &mut f);
             assert!(f.iter().all(|r| r.norm() < 1e-12), "{z:?}: {f:?}");
+        }
+    }
+
+    /// A pencil run keeps its lost paths' starts: a path that failed and one that ended on
+    /// another path's endpoint are re-run along random bends until each ends at a point no
+    /// other path reached, and the run's trace is then the trace of the whole fibre.
+    #[test]
+    fn lost_pencil_paths_are_re_run_along_bends_to_the_rest_of_the_fibre() {
+        let (p, opts, full) = toy_certified();
+        let w0 = &full.monodromy.solutions;
+        let all = Slice::all(2);
+        let (report, kept) = trace_test_after(&Toy, &p, w0, &all, &opts, None).unwrap();
+        assert!(report.certifies(), "{report:?}");
+        let kept = kept.expect("the test's search");
+        let pencil = TracePencil {
+            curve: Curve {
+                sys: &Toy,
+                p0: p.clone(),
+                v: kept.v.clone(),
+            },
+            coords: &all.coordinates,
+            a: kept.q[..2].to_vec(),
+            b: kept.q[2],
+        };
+        let [(_, witnesses), _] = kept.state.fibres();
+        let starts: Vec<Vec<C64>> = w0
+            .iter()
+            .map(|x| x.iter().copied().chain([Z]).collect())
+            .chain(witnesses)
+            .collect();
+        let tau = C64::new(0.06, 0.08);
+        let tracker = TrackerOptions::default();
+        let path = ParameterPath::segment(vec![Z], vec![tau]);
+        let clean = track_all(&pencil, &starts, &path, &tracker).unwrap();
+        assert!(clean.iter().all(|r| r.is_success()));
+        let traced = [0, 1, 2];
+        let whole = sum(clean.iter().map(|r| r.x.as_slice()), &traced);
+        let mut res = clean.clone();
+        res[1] = res[0].clone();
+        res[2].status = PathStatus::StepSizeUnderflow;
+        res[2].x = vec![C64::new(9.0, 9.0); 3];
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (lost, paths) =
+            repair_pencil_paths(&pencil, &starts, tau, &tracker, &mut res, &mut rng).unwrap();
+        assert_eq!(lost, 0);
+        assert!(paths >= 2, "{paths}");
+        let repaired = sum(res.iter().map(|r| r.x.as_slice()), &traced);
+        for (a, b) in repaired.iter().zip(&whole) {
+            assert!((a - b).norm() < 1e-10, "{repaired:?} {whole:?}");
         }
     }
 
