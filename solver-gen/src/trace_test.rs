@@ -1064,19 +1064,22 @@ fn witness_trace<S: System + ?Sized>(
     // The witnesses of an earlier search on another line and slice of this base, moved to
     // this one along a segment of the family (first attempts only: a re-run may end on
     // another path's witness). Each is a point of `C ∩ {ℓ = 0}` on the component of the
-    // earlier search; the ones lost here are found again by the search.
-    let moved_witnesses = |e: &WitnessSearch| -> Result<Vec<Vec<C64>>, Error> {
+    // earlier search; the ones lost here are found again by the search. Returns them and the
+    // paths tracked.
+    let moved_witnesses = |e: &WitnessSearch| -> Result<(Vec<Vec<C64>>, usize), Error> {
         let [(_, earlier_witnesses), _] = e.state.fibres();
         let from: Vec<C64> = e.p0.iter().chain(&e.v).chain(&e.q).copied().collect();
         let segment = ParameterPath::segment(from, base.clone());
         let tracker = witness_tracker(&opts.tracker);
         let results = track_all(&family, &earlier_witnesses, &segment, &tracker)
             .map_err(|e| Error::Homotopy(e.to_string()))?;
-        Ok(results
+        let paths = results.iter().map(|r| r.attempts).sum();
+        let moved = results
             .into_iter()
             .filter(|r| r.status == PathStatus::Success && r.attempts == 1)
             .map(|r| r.x)
-            .collect())
+            .collect();
+        Ok((moved, paths))
     };
     // The search's nodes: data from the caller's sampler (random complex parameters
     // without one), a random direction and a random slice.
@@ -1186,8 +1189,9 @@ fn witness_trace<S: System + ?Sized>(
                 let max_edges = search_opts.max_edges;
                 let start = match moved.take() {
                     Some(e) => {
-                        paths += e.state.solutions.len();
-                        moved_witnesses(&e)?
+                        let (start, moving_paths) = moved_witnesses(&e)?;
+                        paths += moving_paths;
+                        start
                     }
                     None => Vec::new(),
                 };
