@@ -1167,13 +1167,14 @@ fn witness_trace<S: System + ?Sized>(
             foreign_symmetries: foreign.clone(),
             ..slice_opts.clone()
         };
-        // The paths of an earlier round's search are that round's, not this one's.
+        // The paths of an earlier round's search are that round's, not this one's: only a
+        // search continued across rounds (saved before session 37) has any.
         let mut earlier_paths = 0;
         // The witnesses, residuals and lost paths of the last check.
         let mut checked: Option<(usize, [f64; 2], usize)> = None;
         let mut first_level = 0;
-        let (mut wl, max_edges) = match (carried.take(), resumed.take()) {
-            (Some(state), Some(c)) => {
+        let (mut wl, max_edges) = match carried.take().zip(resumed.take()) {
+            Some((state, c)) => {
                 (earlier_paths, checked, first_level) = (c.earlier_paths, c.checked, c.level);
                 let resumed = MonodromyOptions {
                     seed: state.seed,
@@ -1185,7 +1186,7 @@ fn witness_trace<S: System + ?Sized>(
                     c.max_edges,
                 )
             }
-            _ => {
+            None => {
                 let max_edges = search_opts.max_edges;
                 let start = match moved.take() {
                     Some(e) => {

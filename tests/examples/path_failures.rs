@@ -23,6 +23,7 @@ use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use solver_gen::formulation::Formulation;
 use solver_gen::instances;
+use solver_gen::monodromy::random_node;
 use solvers::generated::{ffuv0, fguv0, fguvs};
 use solvers::homotopy::{
     duplicates, repair_detours, track_all, ParameterPath, PathStatus, System, TrackerOptions,
@@ -99,44 +100,38 @@ fn run<S: System>(sys: &S, form: &Formulation, data: StartData) {
     }
     // The online solvers' re-runs (`SolveOptions::default().tracker`) with the knobs applied.
     let opts = tracker_knobs(solvers::online::SolveOptions::default().tracker);
-    let scene_node = std::env::var("MOVE_SCENE")
-        .ok()
-        .and_then(|s| s.parse::<f64>().ok());
-    if let Some(scale) = std::env::var("MOVE")
-        .ok()
-        .and_then(|s| s.parse::<f64>().ok())
-        .or(scene_node)
-    {
-        let scene = instances::instance(form, 2024, 999).p;
-        let p1: Vec<C64> = if scene_node.is_some() {
-            scene
+    // The node the start data move to first: near a scene (`MOVE_SCENE`) or random (`MOVE`).
+    let knob_f64 = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
+    let node = match (knob_f64("MOVE_SCENE"), knob_f64("MOVE")) {
+        (Some(deviation), _) => {
+            let scene = instances::instance(form, 2024, 999).p;
+            let p1: Vec<C64> = scene
                 .iter()
                 .map(|&v| {
                     let z: [f64; 2] = [rng.sample(StandardNormal), rng.sample(StandardNormal)];
-                    C64::new(v + scale * z[0], scale * z[1])
+                    C64::new(v + deviation * z[0], deviation * z[1])
                 })
-                .collect()
-        } else {
-            p0.iter()
-                .map(|_| {
-                    C64::from_polar(
-                        scale * rng.gen_range(0.5..1.5),
-                        rng.gen_range(0.0..std::f64::consts::TAU),
-                    )
-                })
-                .collect()
-        };
+                .collect();
+            Some((
+                p1,
+                format!("instance 999 plus complex noise of deviation {deviation}"),
+            ))
+        }
+        (None, Some(scale)) => {
+            let unit = random_node(&vec![C64::new(0.0, 0.0); p0.len()], &mut rng);
+            let p1 = unit.into_iter().map(|z| z * scale).collect();
+            Some((p1, format!("a random node of scale {scale}")))
+        }
+        (None, None) => None,
+    };
+    if let Some((p1, described)) = node {
         let moved = track(&sols, &p0, &p1, &TrackerOptions::default());
         let ok: Vec<Vec<C64>> = moved
             .into_iter()
             .filter(|r| r.is_success())
             .map(|r| r.x)
             .collect();
-        println!(
-            "moved {} of {} to a random node of scale {scale}",
-            ok.len(),
-            sols.len()
-        );
+        println!("moved {} of {} to {described}", ok.len(), sols.len());
         (p0, sols) = (p1, ok);
     }
     let at_start = track(&sols, &p0, &p0, &TrackerOptions::default());
