@@ -177,7 +177,7 @@ impl Default for MonodromyOptions {
 }
 
 /// Solutions at the base parameters and how they were found.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct MonodromyResult {
     /// The base parameters `p₀`.
     pub parameters: Vec<C64>,

@@ -767,6 +767,9 @@ pub struct TraceReport {
     pub wide_residual: f64,
     /// `e = |W_ℓ|`, the additional witnesses.
     pub witnesses: usize,
+    /// Whether the test ran at the witness search's node `(p₀′, v′, q′)`, with `W₀` moved to
+    /// `p₀′`, because the node held more witnesses than the base ([`TestedFibre`]).
+    pub at_node: bool,
     /// Slice searches abandoned after a proven jump onto a mirror component (a witness and
     /// its image under a flip outside `H`, [`crate::monodromy::MonodromyResult::foreign_pairs`]),
     /// each followed by a fresh search from other loops, up to [`SLICE_SEARCHES`] in all; when
@@ -802,6 +805,15 @@ pub struct TraceReport {
 }
 
 impl TraceReport {
+    /// Where the witnesses were tested ([`TraceReport::at_node`]), for a report line.
+    pub fn tested_at(&self) -> &'static str {
+        if self.at_node {
+            "at the witness search's node"
+        } else {
+            "at the base"
+        }
+    }
+
     pub fn certifies(&self) -> bool {
         linear_trace(self.residual, self.wide_residual) && self.separates()
     }
@@ -885,6 +897,10 @@ pub struct TestCounters {
     earlier_paths: usize,
     /// The witnesses, residuals and lost paths of the last check.
     checked: Option<(usize, [f64; 2], usize)>,
+    /// Whether the last check tested the search's node ([`TestedFibre`]; states saved before
+    /// session 38 tested the base).
+    #[serde(default)]
+    checked_at_node: bool,
     /// Position of the test's random stream (ChaCha8 words, high and low halves).
     word_pos: [u64; 2],
 }
@@ -985,9 +1001,11 @@ fn witness_trace<S: System + ?Sized>(
                   lost,
                   checks,
                   stagnant_loops,
-                  jumps| TraceReport {
+                  jumps,
+                  at_node| TraceReport {
         residual,
         wide_residual,
+        at_node,
         jumps,
         witnesses,
         paths_tracked,
@@ -1001,7 +1019,7 @@ fn witness_trace<S: System + ?Sized>(
     };
     if separation <= DEDUP_TOL {
         // No trace in these coordinates can certify (TraceReport::separation).
-        return Ok((report([f64::INFINITY; 2], 0, 0, 0, 0, 0, 0), None));
+        return Ok((report([f64::INFINITY; 2], 0, 0, 0, 0, 0, 0, false), None));
     }
     let k = coords.len();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7ace_7e57);
@@ -1063,12 +1081,17 @@ fn witness_trace<S: System + ?Sized>(
     };
     // The witnesses of an earlier search on another line and slice of this base, moved to
     // this one along a segment of the family (first attempts only: a re-run may end on
-    // another path's witness). Each is a point of `C ∩ {ℓ = 0}` on the component of the
-    // earlier search; the ones lost here are found again by the search. Returns them and the
-    // paths tracked.
+    // another path's witness), from its base or from its node if that holds more
+    // (TestedFibre). Each is a point of `C ∩ {ℓ = 0}` on the component of the earlier
+    // search; the ones lost here are found again by the search. Returns them and the paths
+    // tracked.
     let moved_witnesses = |e: &WitnessSearch| -> Result<(Vec<Vec<C64>>, usize), Error> {
-        let [(_, earlier_witnesses), _] = e.state.fibres();
-        let from: Vec<C64> = e.p0.iter().chain(&e.v).chain(&e.q).copied().collect();
+        let [at_base, at_node] = e.state.fibres();
+        let (from, earlier_witnesses) = if at_node.1.len() > at_base.1.len() {
+            at_node
+        } else {
+            at_base
+        };
         let segment = ParameterPath::segment(from, base.clone());
         let tracker = witness_tracker(&opts.tracker);
         let results = track_all(&family, &earlier_witnesses, &segment, &tracker)
@@ -1138,16 +1161,6 @@ fn witness_trace<S: System + ?Sized>(
         tracker: witness_tracker(&opts.tracker),
         ..opts.clone()
     };
-    let pencil = TracePencil {
-        curve: Curve {
-            sys,
-            p0: p0.to_vec(),
-            v: v.clone(),
-        },
-        coords,
-        a: q[..k].to_vec(),
-        b: q[k],
-    };
     // The flips outside H map the component of W₀ to other components (module docs,
     // §Symmetries): a search that holds a witness and its image under one has jumped.
     let foreign: Vec<Vec<usize>> = slice
@@ -1172,10 +1185,12 @@ fn witness_trace<S: System + ?Sized>(
         let mut earlier_paths = 0;
         // The witnesses, residuals and lost paths of the last check.
         let mut checked: Option<(usize, [f64; 2], usize)> = None;
+        let mut at_node = false;
         let mut first_level = 0;
         let (mut wl, max_edges) = match carried.take().zip(resumed.take()) {
             Some((state, c)) => {
-                (earlier_paths, checked, first_level) = (c.earlier_paths, c.checked, c.level);
+                (earlier_paths, checked, at_node, first_level) =
+                    (c.earlier_paths, c.checked, c.checked_at_node, c.level);
                 let resumed = MonodromyOptions {
                     seed: state.seed,
                     max_edges: c.max_edges,
@@ -1214,6 +1229,7 @@ fn witness_trace<S: System + ?Sized>(
                 jumps,
                 earlier_paths,
                 checked,
+                checked_at_node: at_node,
                 word_pos: word_pos(&rng),
             });
             wl.run_until(stagnation)?;
@@ -1226,19 +1242,28 @@ fn witness_trace<S: System + ?Sized>(
                 }
                 // The last search jumped too: its witnesses may mix components.
                 let e = searched.solutions.len();
-                let r = report([f64::INFINITY; 2], e, paths, 0, checks, stagnation, jumps);
+                let r = report(
+                    [f64::INFINITY; 2],
+                    e,
+                    paths,
+                    0,
+                    checks,
+                    stagnation,
+                    jumps,
+                    false,
+                );
                 return Ok((r, None));
             }
-            let witnesses = closed_under(&searched.solutions, &h, n + 1);
-            // The witnesses only grow, so an unchanged count is an unchanged set. A check
-            // whose pencil runs all lost paths tested nothing (residual ∞), so the next level
-            // checks again, at other phases of τ.
-            if checked.is_none_or(|(e, _, lost)| e != witnesses.len() || lost > 0) {
-                let (residuals, pencil_paths, lost) =
-                    pencil_trace(&pencil, w0, &witnesses, &mut rng, opts)?;
-                paths += pencil_paths;
+            // Either fibre's witnesses only grow, so an unchanged count is an unchanged set.
+            // A check whose pencil runs all lost paths tested nothing (residual ∞), so the
+            // next level checks again, at other phases of τ.
+            let tested = TestedFibre::of(&searched, &h, n);
+            if checked.is_none_or(|(e, _, lost)| e != tested.witnesses.len() || lost > 0) {
+                let check = tested.check(sys, coords, &h, p0, w0, &mut rng, opts)?;
+                paths += check.paths;
                 checks += 1;
-                checked = Some((witnesses.len(), residuals, lost));
+                checked = Some((tested.witnesses.len(), check.residuals, check.lost));
+                at_node = check.at_node;
             }
             let (e, residuals, lost) = checked.expect("checked above");
             if linear_trace(residuals[0], residuals[1])
@@ -1246,7 +1271,9 @@ fn witness_trace<S: System + ?Sized>(
                 || !wl.can_grow()
             {
                 let paths = paths + searched.paths_tracked - earlier_paths;
-                let r = report(residuals, e, paths, lost, checks, stagnation, jumps);
+                let r = report(
+                    residuals, e, paths, lost, checks, stagnation, jumps, at_node,
+                );
                 return Ok((r, Some(search_at(wl.state()))));
             }
         }
@@ -1287,6 +1314,119 @@ fn solution_set(points: &[Vec<C64>], n: usize) -> SolutionSet {
         set.insert(x.clone());
     }
     set
+}
+
+/// The fibre of a witness search that a check tests: the base's, at `(p₀, v, q)`, or the
+/// node's, at `(p₀′, v′, q′)`, when the node holds more witnesses. Every point of either fibre
+/// is a witness of its curve and slice, and both are generic, so a node with more witnesses
+/// proves the base short: witnesses that are ill-conditioned at the base can stay out of
+/// reach of every path towards them while the node holds them (Table 5 110v* M = 2 stalled at
+/// 708 witnesses at its base and 710 at its node for three rounds, session 37; another line
+/// then certified 710).
+struct TestedFibre<'r> {
+    /// The witness family's parameters `(p, v, a, b)` of the fibre.
+    parameters: &'r [C64],
+    /// Its witnesses, closed under `H`.
+    witnesses: Vec<Vec<C64>>,
+    at_node: bool,
+}
+
+/// What one check of a witness search found.
+struct Check {
+    residuals: [f64; 2],
+    /// Paths tracked: the pencil's, and at the node those that moved `W₀` there.
+    paths: usize,
+    /// Paths lost by the last pencil run, or by the move of `W₀` to the node.
+    lost: usize,
+    at_node: bool,
+}
+
+impl<'r> TestedFibre<'r> {
+    /// The fibre of `searched` with more witnesses, the base on a tie.
+    fn of(searched: &'r MonodromyResult, h: &[Vec<usize>], n: usize) -> Self {
+        let base = closed_under(&searched.solutions, h, n + 1);
+        let node = closed_under(&searched.node_solutions, h, n + 1);
+        if node.len() > base.len() {
+            TestedFibre {
+                parameters: &searched.node_parameters,
+                witnesses: node,
+                at_node: true,
+            }
+        } else {
+            TestedFibre {
+                parameters: &searched.parameters,
+                witnesses: base,
+                at_node: false,
+            }
+        }
+    }
+
+    /// The pencil trace of this fibre's curve and slice with `W₀ × {0}` and the witnesses.
+    /// At the node, `W₀` (the solutions at `p₀`) is first moved to `p₀′` along a segment: the
+    /// endpoints are the fibre at `p₀′` of the same components when they are `|W₀|` distinct
+    /// regular points closed under `H` (re-runs allowed: only the set matters), and a linear
+    /// trace there certifies `|W₀|` as it would at `p₀`. A move that loses a point counts as
+    /// a lost pencil path (residual ∞; the next level checks again).
+    #[allow(clippy::too_many_arguments)]
+    fn check<S: System + ?Sized>(
+        &self,
+        sys: &S,
+        coords: &[usize],
+        h: &[Vec<usize>],
+        p0: &[C64],
+        w0: &[Vec<C64>],
+        rng: &mut ChaCha8Rng,
+        opts: &MonodromyOptions,
+    ) -> Result<Check, Error> {
+        let (n, m, k) = (sys.nvars(), sys.nparams(), coords.len());
+        let q = self.parameters;
+        let pencil = TracePencil {
+            curve: Curve {
+                sys,
+                p0: q[..m].to_vec(),
+                v: q[m..2 * m].to_vec(),
+            },
+            coords,
+            a: q[2 * m..2 * m + k].to_vec(),
+            b: q[2 * m + k],
+        };
+        let untested = |paths, lost| Check {
+            residuals: [f64::INFINITY; 2],
+            paths,
+            lost,
+            at_node: self.at_node,
+        };
+        let moved;
+        let (fibre, moving_paths) = if self.at_node {
+            let segment = ParameterPath::segment(p0.to_vec(), q[..m].to_vec());
+            let results = track_all(sys, w0, &segment, &witness_tracker(&opts.tracker))
+                .map_err(|e| Error::Homotopy(e.to_string()))?;
+            let paths = results.iter().map(|r| r.attempts).sum();
+            let mut set = SolutionSet::new(n, DEDUP_TOL, 0);
+            for r in results.into_iter().filter(|r| r.is_success()) {
+                set.insert(r.x);
+            }
+            moved = closed_under(set.points(), h, n);
+            if moved.len() != w0.len() {
+                return Ok(untested(paths, w0.len().abs_diff(moved.len()).max(1)));
+            }
+            if separation(&moved, coords, h) <= DEDUP_TOL {
+                // As at the base (TraceReport::separation): no trace can certify here.
+                return Ok(untested(paths, 0));
+            }
+            (&moved[..], paths)
+        } else {
+            (w0, 0)
+        };
+        let (residuals, pencil_paths, lost) =
+            pencil_trace(&pencil, fibre, &self.witnesses, rng, opts)?;
+        Ok(Check {
+            residuals,
+            paths: moving_paths + pencil_paths,
+            lost,
+            at_node: self.at_node,
+        })
+    }
 }
 
 /// Pencil runs per check: a run that lost a path, or whose endpoints over `±τ` are not
@@ -2254,6 +2394,61 @@ mod tests {
         for (a, b) in repaired.iter().zip(&whole) {
             assert!((a - b).norm() < 1e-10, "{repaired:?} {whole:?}");
         }
+    }
+
+    /// A witness search whose base lost a witness its node holds is tested at the node, with
+    /// `W₀` moved there, and certifies; when the node lost one more, the node is still the
+    /// larger fibre but short, and the test fails.
+    #[test]
+    fn a_check_tests_the_node_when_it_holds_more_witnesses_than_the_base() {
+        let (p, opts, full) = toy_certified();
+        let w0 = &full.monodromy.solutions;
+        let all = Slice::all(2);
+        let (report, kept) = trace_test_after(&Toy, &p, w0, &all, &opts, None).unwrap();
+        assert!(report.certifies() && !report.at_node, "{report:?}");
+        let kept = kept.expect("the test's search");
+        let [(parameters, solutions), (node_parameters, node_solutions)] = kept.state.fibres();
+        let searched = MonodromyResult {
+            parameters,
+            solutions,
+            node_parameters,
+            node_solutions,
+            ..Default::default()
+        };
+        let e = searched.solutions.len();
+        assert_eq!(searched.node_solutions.len(), e);
+        let (_, h, _) = all.separating(w0, 2);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut short_base = searched.clone();
+        short_base.solutions.pop();
+        let tested = TestedFibre::of(&short_base, &h, 2);
+        assert!(tested.at_node);
+        assert_eq!(tested.witnesses.len(), e);
+        let check = tested
+            .check(&Toy, &all.coordinates, &h, &p, w0, &mut rng, &opts)
+            .unwrap();
+        assert!(check.at_node && check.lost == 0, "{:?}", check.residuals);
+        assert!(linear_trace(check.residuals[0], check.residuals[1]));
+        assert!(check.paths >= w0.len() + 4 * (w0.len() + e));
+        // The base, had it been tested, is short: its trace is not linear.
+        let at_base = TestedFibre {
+            parameters: &short_base.parameters,
+            witnesses: short_base.solutions.clone(),
+            at_node: false,
+        };
+        let broken = at_base
+            .check(&Toy, &all.coordinates, &h, &p, w0, &mut rng, &opts)
+            .unwrap();
+        assert!(!linear_trace(broken.residuals[0], broken.residuals[1]));
+        let mut both_short = short_base;
+        both_short.solutions.pop();
+        both_short.node_solutions.pop();
+        let tested = TestedFibre::of(&both_short, &h, 2);
+        assert!(tested.at_node);
+        let check = tested
+            .check(&Toy, &all.coordinates, &h, &p, w0, &mut rng, &opts)
+            .unwrap();
+        assert!(!linear_trace(check.residuals[0], check.residuals[1]));
     }
 
     /// The certificates' residuals (narrow, wide) pass, and so do the toy's at the rounding

@@ -135,7 +135,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
     }
     println!(
         "{}: trace test on unknowns {:?} ({} symmetries): residual {:.3e}, at the wide step \
-         {:.3e} ({}; tolerance {:.0e} for both), {} witnesses on the slice, separation {:.3e}, {} paths ({} lost), {} pencil \
+         {:.3e} ({}; tolerance {:.0e} for both), {} witnesses on the slice ({}), separation {:.3e}, {} paths ({} lost), {} pencil \
          checks, {} stagnant slice loops, {} slice searches abandoned after a jump, {:.1} s",
         file.display(),
         t.coordinates,
@@ -149,6 +149,7 @@ fn trace(file: &std::path::Path, data: &StartData, args: &Args) -> Result<(), St
         },
         solver_gen::trace_test::TRACE_TOL,
         t.witnesses,
+        t.tested_at(),
         t.separation,
         t.paths_tracked,
         t.lost,

@@ -488,7 +488,7 @@ fn solve(
     };
     if let Some(t) = &report {
         eprintln!(
-            "{name}: trace test on unknowns {:?}: residual {:.3e}, wide {:.3e} ({}), {} witnesses, separation \
+            "{name}: trace test on unknowns {:?}: residual {:.3e}, wide {:.3e} ({}), {} witnesses {}, separation \
              {:.3e}, {} pencil checks ({} pencil paths lost in the last run), {} stagnant slice loops, {} jumps, residuals of earlier rounds {:?}",
             t.coordinates,
             t.residual,
@@ -499,6 +499,7 @@ fn solve(
                 "not certified"
             },
             t.witnesses,
+            t.tested_at(),
             t.separation,
             t.checks,
             t.lost,

@@ -167,6 +167,7 @@ pub fn run(args: &MonodromyArgs) -> Result<(), String> {
             "trace_residual": residual,
             "trace_residual_wide": trace.as_ref().map(|t| t.wide_residual),
             "trace_witnesses": trace.as_ref().map(|t| t.witnesses),
+            "trace_at_node": trace.as_ref().map(|t| t.at_node),
             "trace_checks": trace.as_ref().map(|t| t.checks),
             "trace_stagnant_loops": trace.as_ref().map(|t| t.stagnant_loops),
             "trace_jumps": trace.as_ref().map(|t| t.jumps),
