@@ -1257,7 +1257,8 @@ fn witness_trace<S: System + ?Sized>(
             // Either fibre's witnesses only grow, so an unchanged count is an unchanged set.
             // A check whose pencil runs all lost paths tested nothing (residual ∞), so the
             // next level checks again, at other phases of τ.
-            let tested = TestedFibre::of(&searched, &h, n);
+            let lost_at = checked.and_then(|(_, _, lost)| (lost > 0).then_some(at_node));
+            let tested = TestedFibre::of(&searched, &h, n, lost_at);
             if checked.is_none_or(|(e, _, lost)| e != tested.witnesses.len() || lost > 0) {
                 let check = tested.check(sys, coords, &h, p0, w0, &mut rng, opts)?;
                 paths += check.paths;
@@ -1342,11 +1343,21 @@ struct Check {
 }
 
 impl<'r> TestedFibre<'r> {
-    /// The fibre of `searched` with more witnesses, the base on a tie.
-    fn of(searched: &'r MonodromyResult, h: &[Vec<usize>], n: usize) -> Self {
+    /// The fibre of `searched` with more witnesses. On a tie, the base, unless the last
+    /// check (`lost_at`: whether it tested the node, when its pencil lost paths) lost paths
+    /// there: then the other fibre. A path that every pencil run of a fibre loses may start
+    /// at a point ill-conditioned there, and at the other fibre both `W₀` and the witnesses
+    /// are other points (fguv0's start solution 1793 has condition 4.4e11 at `p₀`, and each
+    /// check of its test on `λ₁₂` lost one path).
+    fn of(
+        searched: &'r MonodromyResult,
+        h: &[Vec<usize>],
+        n: usize,
+        lost_at: Option<bool>,
+    ) -> Self {
         let base = closed_under(&searched.solutions, h, n + 1);
         let node = closed_under(&searched.node_solutions, h, n + 1);
-        if node.len() > base.len() {
+        if node.len() > base.len() || (node.len() == base.len() && lost_at == Some(false)) {
             TestedFibre {
                 parameters: &searched.node_parameters,
                 witnesses: node,
@@ -2398,7 +2409,8 @@ mod tests {
 
     /// A witness search whose base lost a witness its node holds is tested at the node, with
     /// `W₀` moved there, and certifies; when the node lost one more, the node is still the
-    /// larger fibre but short, and the test fails.
+    /// larger fibre but short, and the test fails. A tie tests the base, or the node after a
+    /// check at the base lost pencil paths.
     #[test]
     fn a_check_tests_the_node_when_it_holds_more_witnesses_than_the_base() {
         let (p, opts, full) = toy_certified();
@@ -2418,10 +2430,14 @@ mod tests {
         let e = searched.solutions.len();
         assert_eq!(searched.node_solutions.len(), e);
         let (_, h, _) = all.separating(w0, 2);
+        // On a tie, the base, unless the last check lost paths there.
+        assert!(!TestedFibre::of(&searched, &h, 2, None).at_node);
+        assert!(!TestedFibre::of(&searched, &h, 2, Some(true)).at_node);
+        assert!(TestedFibre::of(&searched, &h, 2, Some(false)).at_node);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut short_base = searched.clone();
         short_base.solutions.pop();
-        let tested = TestedFibre::of(&short_base, &h, 2);
+        let tested = TestedFibre::of(&short_base, &h, 2, None);
         assert!(tested.at_node);
         assert_eq!(tested.witnesses.len(), e);
         let check = tested
@@ -2443,7 +2459,7 @@ mod tests {
         let mut both_short = short_base;
         both_short.solutions.pop();
         both_short.node_solutions.pop();
-        let tested = TestedFibre::of(&both_short, &h, 2);
+        let tested = TestedFibre::of(&both_short, &h, 2, None);
         assert!(tested.at_node);
         let check = tested
             .check(&Toy, &all.coordinates, &h, &p, w0, &mut rng, &opts)
