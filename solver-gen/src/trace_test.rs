@@ -1375,7 +1375,8 @@ impl<'r> TestedFibre<'r> {
     /// The pencil trace of this fibre's curve and slice with `W₀ × {0}` and the witnesses.
     /// At the node, `W₀` (the solutions at `p₀`) is first moved to `p₀′` along a segment: the
     /// endpoints are the fibre at `p₀′` of the same components when they are `|W₀|` distinct
-    /// regular points closed under `H` (re-runs allowed: only the set matters), and a linear
+    /// regular points closed under `H` (re-runs allowed, and lost paths re-run along bends as
+    /// the pencil's are: only the set matters; fguv0's move lost 4 of 2313 without), and a linear
     /// trace there certifies `|W₀|` as it would at `p₀`. A move that loses a point counts as
     /// a lost pencil path (residual ∞; the next level checks again).
     #[allow(clippy::too_many_arguments)]
@@ -1409,10 +1410,17 @@ impl<'r> TestedFibre<'r> {
         };
         let moved;
         let (fibre, moving_paths) = if self.at_node {
-            let segment = ParameterPath::segment(p0.to_vec(), q[..m].to_vec());
-            let results = track_all(sys, w0, &segment, &witness_tracker(&opts.tracker))
+            let p1 = &q[..m];
+            let tracker = TrackerOptions {
+                rerun_bend: true,
+                ..witness_tracker(&opts.tracker)
+            };
+            let segment = ParameterPath::segment(p0.to_vec(), p1.to_vec());
+            let mut results = track_all(sys, w0, &segment, &tracker)
                 .map_err(|e| Error::Homotopy(e.to_string()))?;
-            let paths = results.iter().map(|r| r.attempts).sum();
+            let bent = |rng: &mut ChaCha8Rng| bent_segment(p0, p1, rng);
+            let (_, repair_paths) = repair_lost_paths(sys, w0, bent, &tracker, &mut results, rng)?;
+            let paths = results.iter().map(|r| r.attempts).sum::<usize>() + repair_paths;
             let mut set = SolutionSet::new(n, DEDUP_TOL, 0);
             for r in results.into_iter().filter(|r| r.is_success()) {
                 set.insert(r.x);
@@ -1452,7 +1460,8 @@ pub const PENCIL_ATTEMPTS: usize = 3;
 /// anywhere in the fibre; a lost path is re-run until it ends at a point no other path
 /// reached. Before session 37 one lost path of `D + e` cost the whole run (`4(D + e)` paths):
 /// fguv0's check on `λ₁₂` lost 5 of about 130 000 in each of its three runs. Three bends make a
-/// path that a bend can save cost at most three more paths.
+/// path that a bend can save cost at most three more paths. The move of `W₀` to a search's node
+/// ([`TestedFibre`]) re-runs its lost paths the same way, along bends of its segment.
 pub const PENCIL_REPAIRS: usize = 3;
 
 /// Tracks `(W₀ × {0}) ∪ W_ℓ` along the pencil `λ·ℓ(x) = t` from `t = 0` to `±τ` and `±4τ`,
@@ -1501,8 +1510,9 @@ fn pencil_trace<S: System + ?Sized>(
             let mut res = track_all(pencil, &starts, &path, &tracker)
                 .map_err(|e| Error::Homotopy(e.to_string()))?;
             paths += res.iter().map(|r| r.attempts).sum::<usize>();
+            let bent = |rng: &mut ChaCha8Rng| bent_pencil_path(target, rng);
             let (lost_here, repair_paths) =
-                repair_pencil_paths(pencil, &starts, target, &tracker, &mut res, rng)?;
+                repair_lost_paths(pencil, &starts, bent, &tracker, &mut res, rng)?;
             paths += repair_paths;
             lost += lost_here;
             sums.push(sum(res.iter().map(|r| r.x.as_slice()), &traced));
@@ -1516,30 +1526,27 @@ fn pencil_trace<S: System + ?Sized>(
     Ok(([f64::INFINITY; 2], paths, lost))
 }
 
-/// Re-runs the pencil paths of one run towards `target` that failed or ended where an earlier
-/// path had, each at most [`PENCIL_REPAIRS`] times along a random bend, and keeps a re-run
-/// that ends at a new point of the fibre. Returns the paths still lost and the paths tracked.
-fn repair_pencil_paths<S: System + ?Sized>(
-    pencil: &TracePencil<'_, S>,
+/// Re-runs the paths of `res` (tracked from `starts`) that failed or ended where an earlier
+/// path had, each at most [`PENCIL_REPAIRS`] times along a path that `bent` draws, and keeps a
+/// re-run that ends at a new point of the fibre. Returns the paths still lost and the paths
+/// tracked.
+fn repair_lost_paths<S: System + ?Sized>(
+    sys: &S,
     starts: &[Vec<C64>],
-    target: C64,
+    mut bent: impl FnMut(&mut ChaCha8Rng) -> ParameterPath,
     tracker: &TrackerOptions,
     res: &mut [PathResult],
     rng: &mut ChaCha8Rng,
 ) -> Result<(usize, usize), Error> {
-    let mut fibre = SolutionSet::new(pencil.curve.n() + 1, DEDUP_TOL, 0);
+    let mut fibre = SolutionSet::new(sys.nvars(), DEDUP_TOL, 0);
     let lost: Vec<usize> = (0..res.len())
         .filter(|&i| !res[i].is_success() || !fibre.insert(res[i].x.clone()))
         .collect();
     let (mut still_lost, mut paths) = (0, 0);
     for i in lost {
         let repaired = (0..PENCIL_REPAIRS).find_map(|_| {
-            let bend = C64::from_polar(
-                target.norm() * rng.gen_range(1.0..2.0),
-                rng.gen_range(0.0..std::f64::consts::TAU),
-            );
-            let path = ParameterPath::bent(vec![Z], vec![target], vec![bend]);
-            match track(pencil, &starts[i], &path, tracker) {
+            let path = bent(rng);
+            match track(sys, &starts[i], &path, tracker) {
                 Ok(r) => {
                     paths += r.attempts;
                     (r.is_success() && fibre.insert(r.x.clone())).then_some(Ok(r))
@@ -1553,6 +1560,36 @@ fn repair_pencil_paths<S: System + ?Sized>(
         }
     }
     Ok((still_lost, paths))
+}
+
+/// The pencil path from `0` to `target` bent by a random `b`, modulus between `|target|` and
+/// `2|target|`, random phase ([`PENCIL_REPAIRS`]).
+fn bent_pencil_path(target: C64, rng: &mut ChaCha8Rng) -> ParameterPath {
+    let bend = C64::from_polar(
+        target.norm() * rng.gen_range(1.0..2.0),
+        rng.gen_range(0.0..std::f64::consts::TAU),
+    );
+    ParameterPath::bent(vec![Z], vec![target], vec![bend])
+}
+
+/// The segment from `p0` to `p1` bent by a random complex vector whose entries have modulus
+/// between half and all of `‖p₁ − p₀‖_∞`, random phases.
+fn bent_segment(p0: &[C64], p1: &[C64], rng: &mut ChaCha8Rng) -> ParameterPath {
+    let len = p0
+        .iter()
+        .zip(p1)
+        .map(|(a, b)| (b - a).norm())
+        .fold(0.0, f64::max);
+    let bend = p0
+        .iter()
+        .map(|_| {
+            C64::from_polar(
+                len * rng.gen_range(0.5..1.0),
+                rng.gen_range(0.0..std::f64::consts::TAU),
+            )
+        })
+        .collect();
+    ParameterPath::bent(p0.to_vec(), p1.to_vec(), bend)
 }
 
 /// `Σ z_I` over the points, for the coordinates `I`.
@@ -2397,8 +2434,9 @@ mod tests {
         res[2].status = PathStatus::StepSizeUnderflow;
         res[2].x = vec![C64::new(9.0, 9.0); 3];
         let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let bent = |rng: &mut ChaCha8Rng| bent_pencil_path(tau, rng);
         let (lost, paths) =
-            repair_pencil_paths(&pencil, &starts, tau, &tracker, &mut res, &mut rng).unwrap();
+            repair_lost_paths(&pencil, &starts, bent, &tracker, &mut res, &mut rng).unwrap();
         assert_eq!(lost, 0);
         assert!(paths >= 2, "{paths}");
         let repaired = sum(res.iter().map(|r| r.x.as_slice()), &traced);
