@@ -1408,7 +1408,7 @@ impl<'r> TestedFibre<'r> {
             lost,
             at_node: self.at_node,
         };
-        let moved;
+        let kept_moved;
         let (fibre, moving_paths) = if self.at_node {
             let p1 = &q[..m];
             let tracker = TrackerOptions {
@@ -1425,7 +1425,10 @@ impl<'r> TestedFibre<'r> {
             for r in results.into_iter().filter(|r| r.is_success()) {
                 set.insert(r.x);
             }
-            moved = closed_under(set.points(), h, n);
+            let moved = closed_under(set.points(), h, n);
+            let (completed, completing_paths) = completed_fibre(sys, p1, moved, w0.len(), opts)?;
+            let moved = closed_under(&completed, h, n);
+            let paths = paths + completing_paths;
             if moved.len() != w0.len() {
                 return Ok(untested(paths, w0.len().abs_diff(moved.len()).max(1)));
             }
@@ -1433,7 +1436,8 @@ impl<'r> TestedFibre<'r> {
                 // As at the base (TraceReport::separation): no trace can certify here.
                 return Ok(untested(paths, 0));
             }
-            (&moved[..], paths)
+            kept_moved = moved;
+            (&kept_moved[..], paths)
         } else {
             (w0, 0)
         };
@@ -1446,6 +1450,46 @@ impl<'r> TestedFibre<'r> {
             at_node: self.at_node,
         })
     }
+}
+
+/// Consecutive loops without a new solution that end the monodromy completing a moved `W₀` at
+/// a search's node ([`completed_fibre`]).
+pub const NODE_FIBRE_LOOPS: usize = 3;
+
+/// `moved`, the points of `W₀` moved to `p₁`, completed to `count` points by a monodromy of `F`
+/// at `p₁` from them, when some paths of the move were lost for good: fguv0's move lost the
+/// same 4 of 2313 along the segment and every bend, as a full solve at a random complex target
+/// loses a few. The search runs until one loop brings nothing new, then two in a row, up to
+/// [`NODE_FIBRE_LOOPS`], and stops as soon as it holds `count` points; a point found beyond
+/// `count` would prove `W₀` short, and then the node is not tested. Returns the points and
+/// the paths tracked.
+fn completed_fibre<S: System + ?Sized>(
+    sys: &S,
+    p1: &[C64],
+    moved: Vec<Vec<C64>>,
+    count: usize,
+    opts: &MonodromyOptions,
+) -> Result<(Vec<Vec<C64>>, usize), Error> {
+    if moved.len() >= count || moved.is_empty() {
+        return Ok((moved, 0));
+    }
+    let search = MonodromyOptions {
+        seed: opts.seed ^ 0x0f1b_5e7e,
+        progress: None,
+        checkpoint: None,
+        loop_checkpoint: None,
+        certify_checkpoint: None,
+        ..opts.clone()
+    };
+    let mut m = Monodromy::from_solutions(sys, p1, &moved, &search)?;
+    for stagnation in 1..=NODE_FIBRE_LOOPS {
+        m.run_until(stagnation)?;
+        if m.result().solutions.len() >= count {
+            break;
+        }
+    }
+    let r = m.result();
+    Ok((r.solutions, r.paths_tracked))
 }
 
 /// Pencil runs per check: a run that lost a path, or whose endpoints over `±τ` are not
@@ -2503,6 +2547,33 @@ mod tests {
             .check(&Toy, &all.coordinates, &h, &p, w0, &mut rng, &opts)
             .unwrap();
         assert!(!linear_trace(check.residuals[0], check.residuals[1]));
+    }
+
+    /// A move of `W₀` that lost a point is completed by a monodromy at the target: back to
+    /// `|W₀|` distinct solutions there.
+    #[test]
+    fn a_moved_fibre_short_of_a_point_is_completed_at_its_target() {
+        let (p, opts, full) = toy_certified();
+        let w0 = &full.monodromy.solutions;
+        let p1 = vec![C64::new(0.7, -0.5), C64::new(-0.3, 0.4), C64::new(0.2, 0.8)];
+        let moved = track_all(
+            &Toy,
+            w0,
+            &ParameterPath::segment(p.clone(), p1.clone()),
+            &TrackerOptions::default(),
+        )
+        .unwrap();
+        assert!(moved.iter().all(|r| r.is_success()));
+        let short: Vec<Vec<C64>> = moved[1..].iter().map(|r| r.x.clone()).collect();
+        let (completed, paths) = completed_fibre(&Toy, &p1, short, w0.len(), &opts).unwrap();
+        assert!(paths > 0);
+        assert_eq!(solution_set(&completed, 2).len(), w0.len());
+        let mut f = [C64::new(0.0, 0.0); 2];
+        for x in &completed {
+            Toy.evaluate_value(x, &p1, &mut f);
+            assert!(f.iter().all(|r| r.norm() < 1e-10), "{x:?}: {f:?}");
+        }
+        assert!(solution_set(&completed, 2).find(&moved[0].x).is_some());
     }
 
     /// The certificates' residuals (narrow, wide) pass, and so do the toy's at the rounding
