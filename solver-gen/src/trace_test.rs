@@ -2402,6 +2402,23 @@ mod tests {
         assert!(broken.checks >= 1);
     }
 
+    /// The toy's certified solutions, tested on every unknown, and the search of that test
+    /// (certified at its base): `(p, opts, W₀, slice, search)`.
+    fn toy_search() -> (
+        Vec<C64>,
+        MonodromyOptions,
+        Vec<Vec<C64>>,
+        Slice,
+        WitnessSearch,
+    ) {
+        let (p, opts, full) = toy_certified();
+        let w0 = full.monodromy.solutions;
+        let all = Slice::all(2);
+        let (report, kept) = trace_test_after(&Toy, &p, &w0, &all, &opts, None).unwrap();
+        assert!(report.certifies() && !report.at_node, "{report:?}");
+        (p, opts, w0, all, kept.expect("the test's search"))
+    }
+
     /// A later test of the same base starts from the witnesses of an earlier one: the search of
     /// a failed test (one solution of `W₀` missing) hands its witnesses to the test of the
     /// complete `W₀`, which moves them to another line and slice, keeps every one of them
@@ -2444,12 +2461,8 @@ mod tests {
     /// other path reached, and the run's trace is then the trace of the whole fibre.
     #[test]
     fn lost_pencil_paths_are_re_run_along_bends_to_the_rest_of_the_fibre() {
-        let (p, opts, full) = toy_certified();
-        let w0 = &full.monodromy.solutions;
-        let all = Slice::all(2);
-        let (report, kept) = trace_test_after(&Toy, &p, w0, &all, &opts, None).unwrap();
-        assert!(report.certifies(), "{report:?}");
-        let kept = kept.expect("the test's search");
+        let (p, _, w0, all, kept) = toy_search();
+        let w0 = &w0;
         let pencil = TracePencil {
             curve: Curve {
                 sys: &Toy,
@@ -2495,12 +2508,8 @@ mod tests {
     /// check at the base lost pencil paths.
     #[test]
     fn a_check_tests_the_node_when_it_holds_more_witnesses_than_the_base() {
-        let (p, opts, full) = toy_certified();
-        let w0 = &full.monodromy.solutions;
-        let all = Slice::all(2);
-        let (report, kept) = trace_test_after(&Toy, &p, w0, &all, &opts, None).unwrap();
-        assert!(report.certifies() && !report.at_node, "{report:?}");
-        let kept = kept.expect("the test's search");
+        let (p, opts, w0, all, kept) = toy_search();
+        let w0 = &w0;
         let [(parameters, solutions), (node_parameters, node_solutions)] = kept.state.fibres();
         let searched = MonodromyResult {
             parameters,
