@@ -1377,8 +1377,9 @@ impl<'r> TestedFibre<'r> {
     /// endpoints are the fibre at `p₀′` of the same components when they are `|W₀|` distinct
     /// regular points closed under `H` (re-runs allowed, and lost paths re-run along bends as
     /// the pencil's are: only the set matters; fguv0's move lost 4 of 2313 without), and a linear
-    /// trace there certifies `|W₀|` as it would at `p₀`. A move that loses a point counts as
-    /// a lost pencil path (residual ∞; the next level checks again).
+    /// trace there certifies `|W₀|` as it would at `p₀`. A move still short after the re-runs
+    /// is completed by a monodromy at `p₀′` ([`completed_fibre`]); one short even then counts
+    /// as a lost pencil path (residual ∞; the next level checks again).
     #[allow(clippy::too_many_arguments)]
     fn check<S: System + ?Sized>(
         &self,
@@ -1418,9 +1419,10 @@ impl<'r> TestedFibre<'r> {
             let segment = ParameterPath::segment(p0.to_vec(), p1.to_vec());
             let mut results = track_all(sys, w0, &segment, &tracker)
                 .map_err(|e| Error::Homotopy(e.to_string()))?;
+            let first_paths: usize = results.iter().map(|r| r.attempts).sum();
             let bent = |rng: &mut ChaCha8Rng| bent_segment(p0, p1, rng);
             let (_, repair_paths) = repair_lost_paths(sys, w0, bent, &tracker, &mut results, rng)?;
-            let paths = results.iter().map(|r| r.attempts).sum::<usize>() + repair_paths;
+            let paths = first_paths + repair_paths;
             let mut set = SolutionSet::new(n, DEDUP_TOL, 0);
             for r in results.into_iter().filter(|r| r.is_success()) {
                 set.insert(r.x);
